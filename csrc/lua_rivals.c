@@ -1,0 +1,90 @@
+/*
+ * lua_rivals.c - luaopen_rivals_core and the binding's shared helpers.  The
+ * C module is rivals.core; lua/rivals/init.lua builds the public API on it.
+ */
+#include "rvl.h"
+
+#include <string.h>
+
+int rvl_raise(lua_State *L, const char *where, const rv_error *err)
+{
+    return luaL_error(L, "%s: %s: %s", where, rv_code_name(err->code), err->msg);
+}
+
+int rvl_fail(lua_State *L, const rv_error *err)
+{
+    lua_pushnil(L);
+    lua_pushstring(L, err->msg);
+    lua_pushstring(L, rv_code_name(err->code));
+    return 3;
+}
+
+static int field(lua_State *L, int idx, const char *key)
+{
+    return lua_getfield(L, idx, key);
+}
+
+double rvl_opt_number(lua_State *L, int idx, const char *key, double dflt, const char *where)
+{
+    double v = dflt;
+    int t = field(L, idx, key);
+    if (t == LUA_TNUMBER)
+        v = lua_tonumber(L, -1);
+    else if (t != LUA_TNIL)
+        luaL_error(L, "%s: field '%s' must be a number (got %s)", where, key, lua_typename(L, t));
+    lua_pop(L, 1);
+    return v;
+}
+
+lua_Integer rvl_opt_integer(lua_State *L, int idx, const char *key, lua_Integer dflt,
+                            const char *where)
+{
+    lua_Integer v = dflt;
+    int t = field(L, idx, key), ok = 0;
+    if (t == LUA_TNIL)
+        ok = 1;
+    else if (t == LUA_TNUMBER) {
+        v = lua_tointegerx(L, -1, &ok);
+    }
+    if (!ok)
+        luaL_error(L, "%s: field '%s' must be an integer (got %s)", where, key,
+                   t == LUA_TNUMBER ? lua_tostring(L, -1) : lua_typename(L, t));
+    lua_pop(L, 1);
+    return v;
+}
+
+int rvl_opt_boolean(lua_State *L, int idx, const char *key, int dflt, const char *where)
+{
+    int v = dflt, t = field(L, idx, key);
+    if (t == LUA_TBOOLEAN)
+        v = lua_toboolean(L, -1);
+    else if (t != LUA_TNIL)
+        luaL_error(L, "%s: field '%s' must be a boolean (got %s)", where, key, lua_typename(L, t));
+    lua_pop(L, 1);
+    return v;
+}
+
+const char *rvl_opt_string(lua_State *L, int idx, const char *key, const char *dflt,
+                           const char *where)
+{
+    const char *v = dflt;
+    int t = field(L, idx, key);
+    if (t == LUA_TSTRING)
+        v = lua_tostring(L, -1); /* stays alive: the table holds it */
+    else if (t != LUA_TNIL)
+        luaL_error(L, "%s: field '%s' must be a string (got %s)", where, key, lua_typename(L, t));
+    lua_pop(L, 1);
+    return v;
+}
+
+int luaopen_rivals_core(lua_State *L)
+{
+    lua_newtable(L);
+    lua_pushliteral(L, RV_VERSION);
+    lua_setfield(L, -2, "version");
+    rvl_open_solver(L);
+    rvl_open_model(L);
+    rvl_open_clip(L);
+    rvl_open_scene(L);
+    return 1;
+}

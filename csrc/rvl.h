@@ -1,0 +1,35 @@
+/*
+ * rvl.h - what the Lua binding's files share.  The binding is thin: it
+ * checks arguments, calls the core and turns core errors into Lua errors
+ * (misuse) or nil, message (files).  Each lua_*.c file registers its
+ * functions into the module table with rvl_open_*.
+ */
+#ifndef RVL_H
+#define RVL_H
+
+#include "rivals.h"
+
+#include <lauxlib.h>
+#include <lua.h>
+
+/* Raises a Lua error "<where>: <class>: <message>" from a core error. */
+int rvl_raise(lua_State *L, const char *where, const rv_error *err);
+/* Pushes nil, "<message>", "<class>" and returns 3. */
+int rvl_fail(lua_State *L, const rv_error *err);
+
+/* Optional fields of an options table at index idx (absent or nil: dflt);
+ * a wrong type raises "<where>: field '<key>' must be ...". */
+double rvl_opt_number(lua_State *L, int idx, const char *key, double dflt, const char *where);
+lua_Integer rvl_opt_integer(lua_State *L, int idx, const char *key, lua_Integer dflt,
+                            const char *where);
+int rvl_opt_boolean(lua_State *L, int idx, const char *key, int dflt, const char *where);
+const char *rvl_opt_string(lua_State *L, int idx, const char *key, const char *dflt,
+                           const char *where);
+
+/* Registration of each part's functions into the table at the top. */
+void rvl_open_solver(lua_State *L);
+void rvl_open_model(lua_State *L);
+void rvl_open_clip(lua_State *L);
+void rvl_open_scene(lua_State *L);
+
+#endif
