@@ -596,6 +596,7 @@ static int decide(rv_scene *sc, rv_error *err)
         const double *mine = c->team == RV_TEAM_A ? s + 1 : s + 1 + sc->maxn;
         int a = rv_rng_pick(&sc->rng, mine, set->n);
         rv_scene_decision *d = &c->dec[c->ndec++];
+        memset(d, 0, sizeof *d); /* padding too: scenes compare bit for bit */
         d->time = sc->t;
         d->pose = c->pose;
         d->opponent = c->choice;
