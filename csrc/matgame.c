@@ -1,0 +1,235 @@
+/*
+ * matgame.c - zero-sum matrix games: the solver object and its workspace,
+ * input validation, the exact power-of-two scaling of the input, dispatch to
+ * the fast solver (matgame_fast.c) or to GLPK (matgame_glpk.c), the
+ * optimality check both end with, rv_solve_matrix and rv_mg_exploitability.
+ */
+#include "rv_matgame.h"
+#include "rv_internal.h"
+
+#include <math.h>
+#include <string.h>
+
+/* Carves n items of size sz, aligned to 8 bytes, from a block laid out by
+ * a first pass with base == NULL (which only counts). */
+static void *carve(char *base, size_t *off, size_t n, size_t sz, int *ok)
+{
+    size_t bytes, at = (*off + 7) & ~(size_t)7;
+    if (!rv_mul_size(n, sz, &bytes) || !rv_add_size(at, bytes, off)) *ok = 0;
+    return base ? base + at : NULL;
+}
+
+static size_t layout(rv_mg *mg, char *base, int n, int m, int k, int fast, int *ok)
+{
+    size_t off = sizeof(rv_mg), un = (size_t)n, um = (size_t)m, uk = (size_t)k;
+    size_t nm = un * um, tab = (un + 1) * (um + 1);
+    mg->Rs = carve(base, &off, nm, sizeof(double), ok);
+    mg->colv = carve(base, &off, um, sizeof(double), ok);
+    if (fast) {
+        mg->T = carve(base, &off, tab, sizeof(double), ok);
+        mg->N = carve(base, &off, (uk + 1) * (uk + 1), sizeof(double), ok);
+        mg->t1 = carve(base, &off, uk + 1, sizeof(double), ok);
+        mg->t2 = carve(base, &off, uk + 1, sizeof(double), ok);
+        mg->t3 = carve(base, &off, uk + 1, sizeof(double), ok);
+        mg->basis = carve(base, &off, un, sizeof(int), ok);
+        mg->nonb = carve(base, &off, um, sizeof(int), ok);
+        mg->perm = carve(base, &off, uk + 1, sizeof(int), ok);
+        mg->I = carve(base, &off, uk, sizeof(int), ok);
+        mg->J = carve(base, &off, uk, sizeof(int), ok);
+    }
+    return off;
+}
+
+rv_mg *rv_mg_new(rv_solver kind, int max_n, int max_m, rv_error *err)
+{
+    if (kind != RV_SOLVER_FAST && kind != RV_SOLVER_GLPK) {
+        rv_seterr(err, RV_EINVAL, "rv_mg_new: unknown solver kind %d", (int)kind);
+        return NULL;
+    }
+    if (max_n < 1 || max_n > RV_MG_MAX_DIM || max_m < 1 || max_m > RV_MG_MAX_DIM) {
+        rv_seterr(err, RV_EINVAL, "rv_mg_new: a game of %d x %d is out of range (1..%d per side)",
+                  max_n, max_m, RV_MG_MAX_DIM);
+        return NULL;
+    }
+    int fast = kind == RV_SOLVER_FAST;
+    int k = max_n < max_m ? max_n : max_m;
+    if (k > RV_MG_HINT_MAX) k = RV_MG_HINT_MAX;
+    rv_mg probe;
+    int ok = 1;
+    size_t bytes = layout(&probe, NULL, max_n, max_m, k, fast, &ok);
+    char *block = ok ? malloc(bytes) : NULL;
+    if (!block) {
+        char txt[32];
+        rv_seterr(err, RV_ENOMEM, "rv_mg_new: no memory for a %d x %d solver (%s)", max_n, max_m,
+                  rv_bytes_text(bytes, txt, sizeof txt));
+        return NULL;
+    }
+    rv_mg *mg = (rv_mg *)block;
+    memset(mg, 0, sizeof *mg);
+    layout(mg, block, max_n, max_m, k, fast, &ok);
+    mg->kind = kind;
+    mg->max_n = max_n;
+    mg->max_m = max_m;
+    mg->kmax = k;
+    mg->glpk = rv_glpk_new(max_n, max_m, !fast, err);
+    if (!mg->glpk) {
+        free(block);
+        return NULL;
+    }
+    return mg;
+}
+
+void rv_mg_free(rv_mg *mg)
+{
+    if (!mg) return;
+    rv_glpk_free(mg->glpk);
+    free(mg);
+}
+
+const rv_mg_stats *rv_mg_get_stats(const rv_mg *mg)
+{
+    return mg ? &mg->stats : NULL;
+}
+
+static const char *nonfinite_name(double a)
+{
+    return isnan(a) ? "nan" : (a > 0 ? "inf" : "-inf");
+}
+
+/* Copies R into mg->Rs times 2^-e, exactly, with e chosen so that the
+ * largest |entry| lands in [0.5, 1).  Returns e. */
+static int scale_input(rv_mg *mg, const double *R, size_t nm, double maxabs)
+{
+    int e = 0;
+    if (maxabs > 0) frexp(maxabs, &e);
+    double s1 = 1, s2 = 1;
+    if (e >= -1020)
+        s1 = ldexp(1.0, -e); /* a power of two, maybe subnormal: still exact */
+    else {
+        s1 = ldexp(1.0, 1000); /* 2^-e would overflow: two exact steps */
+        s2 = ldexp(1.0, -e - 1000);
+    }
+    double *Rs = mg->Rs;
+    if (s2 == 1)
+        for (size_t k = 0; k < nm; k++) Rs[k] = R[k] * s1;
+    else
+        for (size_t k = 0; k < nm; k++) Rs[k] = R[k] * s1 * s2;
+    mg->maxabs = maxabs * s1 * s2;
+    return e;
+}
+
+int rv_mg_solve(rv_mg *mg, const double *R, int n, int m, double *value, double *x, double *y,
+                rv_mg_hint *hint, rv_error *err)
+{
+    if (!mg || !R || !value || !x || !y)
+        return rv_seterr(err, RV_EINVAL, "rv_mg_solve: %s is NULL",
+                         !mg      ? "the solver"
+                         : !R     ? "R"
+                         : !value ? "value"
+                         : !x     ? "x"
+                                  : "y");
+    if (n < 1 || m < 1)
+        return rv_seterr(err, RV_EINVAL,
+                         "rv_mg_solve: a game needs at least 1 x 1 actions (got %d x %d)", n, m);
+    if (n > mg->max_n || m > mg->max_m)
+        return rv_seterr(err, RV_EINVAL,
+                         "rv_mg_solve: a game of %d x %d is larger than this solver's %d x %d", n,
+                         m, mg->max_n, mg->max_m);
+    size_t nm = (size_t)n * (size_t)m;
+    /* a*0 is nan exactly for nan and +-inf: one branch-free pass */
+    double probe = 0, maxabs = 0;
+    for (size_t k = 0; k < nm; k++) {
+        double a = fabs(R[k]);
+        probe += R[k] * 0.0;
+        maxabs = a > maxabs ? a : maxabs;
+    }
+    if (probe != probe) {
+        for (size_t k = 0; k < nm; k++)
+            if (!isfinite(R[k]))
+                return rv_seterr(err, RV_EINVAL, "rv_mg_solve: R[%d][%d] is %s",
+                                 (int)(k / (size_t)m), (int)(k % (size_t)m), nonfinite_name(R[k]));
+    }
+    mg->stats.solves++;
+    int e = scale_input(mg, R, nm, maxabs);
+    double v = 0;
+    int rc;
+    if (mg->kind == RV_SOLVER_FAST)
+        rc = rv_mg_fast_solve(mg, n, m, &v, x, y, hint, err);
+    else {
+        rc = rv_glpk_solve(mg->glpk, mg->Rs, n, m, RV_MG_GAP_TOL * mg->maxabs, &v, x, y, mg->colv,
+                           &mg->stats, err);
+        if (rc == RV_OK && hint) {
+            hint->rows = hint->cols = 0;
+            if (n <= 64 && m <= 64) {
+                for (int i = 0; i < n; i++)
+                    if (x[i] > 0) hint->rows |= (uint64_t)1 << i;
+                for (int j = 0; j < m; j++)
+                    if (y[j] > 0) hint->cols |= (uint64_t)1 << j;
+            }
+        }
+    }
+    if (rc != RV_OK) return rc;
+    *value = ldexp(v, e);
+    return RV_OK;
+}
+
+int rv_mg_verify(const double *A, int n, int m, const double *x, const double *y, double *colv,
+                 double tol, double *v)
+{
+    for (int j = 0; j < m; j++) colv[j] = 0;
+    for (int i = 0; i < n; i++) {
+        double xi = x[i];
+        if (xi == 0) continue;
+        const double *row = A + (size_t)i * (size_t)m;
+        for (int j = 0; j < m; j++) colv[j] += xi * row[j];
+    }
+    double lo = colv[0];
+    for (int j = 1; j < m; j++) lo = colv[j] < lo ? colv[j] : lo;
+    double hi = -HUGE_VAL;
+    for (int i = 0; i < n; i++) {
+        const double *row = A + (size_t)i * (size_t)m;
+        double s = 0;
+        for (int j = 0; j < m; j++) s += row[j] * y[j];
+        hi = s > hi ? s : hi;
+    }
+    *v = 0.5 * (lo + hi);
+    return hi - lo <= tol; /* false for nan */
+}
+
+int rv_solve_matrix(rv_solver kind, const double *R, int n, int m, double *value, double *x,
+                    double *y, rv_error *err)
+{
+    if (n < 1 || m < 1)
+        return rv_seterr(err, RV_EINVAL,
+                         "rv_solve_matrix: a game needs at least 1 x 1 actions (got %d x %d)", n,
+                         m);
+    rv_mg *mg = rv_mg_new(kind, n, m, err);
+    if (!mg) return err ? err->code : RV_ENOMEM;
+    int rc = rv_mg_solve(mg, R, n, m, value, x, y, NULL, err);
+    rv_mg_free(mg);
+    return rc;
+}
+
+double rv_mg_exploitability(const double *R, int n, int m, const double *x, const double *y,
+                            double v, double *ex, double *ey)
+{
+    double gx = NAN, gy = NAN;
+    if (R && x && y && n >= 1 && m >= 1) {
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
+        for (int j = 0; j < m; j++) {
+            double s = 0;
+            for (int i = 0; i < n; i++) s += x[i] * R[(size_t)i * (size_t)m + (size_t)j];
+            lo = s < lo ? s : lo;
+        }
+        for (int i = 0; i < n; i++) {
+            double s = 0;
+            for (int j = 0; j < m; j++) s += R[(size_t)i * (size_t)m + (size_t)j] * y[j];
+            hi = s > hi ? s : hi;
+        }
+        gx = v - lo;
+        gy = hi - v;
+    }
+    if (ex) *ex = gx;
+    if (ey) *ey = gy;
+    return gx > gy ? gx : gy;
+}

@@ -1,0 +1,67 @@
+/*
+ * rv_matgame.h - what the matrix-game files share: the solver object, the
+ * optimality check both solvers end with, and the entry points of the fast
+ * solver (matgame_fast.c) and of the GLPK path (matgame_glpk.c).
+ *
+ * rv_mg_solve (matgame.c) validates the input and copies it into mg->Rs
+ * scaled by a power of two so that max |entry| lies in [0.5, 1): the
+ * solvers work on that copy, tolerances are then absolute, and the scaling
+ * is exact, so the strategies are those of the caller's game.
+ */
+#ifndef RV_MATGAME_H
+#define RV_MATGAME_H
+
+#include "rivals.h"
+
+/* Largest max_n / max_m of a solver object. */
+#define RV_MG_MAX_DIM 4096
+/* Warm hints and support polishing work on supports of at most this size. */
+#define RV_MG_HINT_MAX 64
+/* A solution is accepted when max_i (R y)_i - min_j (x'R)_j, the sum of
+ * both players' gains from deviating, is at most this times max |R|. */
+#define RV_MG_GAP_TOL 1e-11
+
+typedef struct rv_glpk rv_glpk;
+
+struct rv_mg {
+    rv_solver kind;
+    int max_n, max_m, kmax; /* kmax: largest support polished */
+    rv_mg_stats stats;
+    double maxabs; /* max |Rs| of the game being solved */
+    double *Rs;    /* n x m scaled copy of the game */
+    double *colv;  /* m: x'R during checks */
+    /* fast solver only */
+    double *T;            /* (n+1) x (m+1) condensed simplex tableau */
+    double *N;            /* (kmax+1)^2: LU of the equalizing system */
+    double *t1, *t2, *t3; /* kmax+1 each */
+    int *basis, *nonb;    /* tableau labels: n basic, m nonbasic */
+    int *perm, *I, *J;    /* kmax+1, kmax, kmax */
+    rv_glpk *glpk;        /* GLPK solver, or the fast solver's fallback */
+};
+
+/* Checks x (n) and y (m) on the scaled game A: sets *v to the midpoint of
+ * min_j (x'A)_j and max_i (A y)_i and returns 1 if their gap is <= tol. */
+int rv_mg_verify(const double *A, int n, int m, const double *x, const double *y, double *colv,
+                 double tol, double *v);
+
+/* The fast solver on mg->Rs (n x m, validated). */
+int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, rv_mg_hint *hint,
+                     rv_error *err);
+
+/* GLPK.  A persistent solver keeps its glp_prob and lives on the thread that
+ * made it; a transient one (the fast solver's fallback) sets GLPK up and
+ * tears it down inside each solve, on whatever thread calls it. */
+rv_glpk *rv_glpk_new(int max_n, int max_m, int persistent, rv_error *err);
+void rv_glpk_free(rv_glpk *g);
+/* Solves the scaled game A (entries in [-1, 1]) and verifies the result
+ * with tolerance tol, retrying with tight tolerances and then with GLPK's
+ * exact simplex; counts stats->glpk and stats->exact. */
+int rv_glpk_solve(rv_glpk *g, const double *A, int n, int m, double tol, double *v, double *x,
+                  double *y, double *colv, rv_mg_stats *stats, rv_error *err);
+
+/* For the tests: makes GLPK raise an error under the solver's guard, which
+ * must come back as RV_ESOLVER with GLPK's message and leave the solver
+ * usable. */
+int rv_mg_provoke_glpk_error(rv_mg *mg, rv_error *err);
+
+#endif
