@@ -184,6 +184,7 @@ typedef struct rv_train_info {
     double tolerance;
     double train_seconds;
     double compile_seconds; /* reward table (set by whoever compiled it) */
+    double setup_seconds;   /* building the successor stencils */
     double lp_seconds;      /* time inside Bellman sweeps */
     double eval_seconds;    /* time inside evaluation sweeps */
     int threads;
@@ -237,6 +238,7 @@ double rv_markov_model_value(const rv_markov_model *m, long s);
 int rv_markov_model_strategy(const rv_markov_model *m, long s, double *value, double *x, double *y,
                              rv_error *err);
 const rv_train_info *rv_markov_model_info(const rv_markov_model *m);
+void rv_markov_model_actions(const rv_markov_model *m, int *na, int *nb);
 
 /* --------------------------------------------------------- pose games */
 
@@ -288,6 +290,8 @@ void rv_posegame_free(rv_posegame *g);
 /* Fills the reward table, calling fn (or the builtin if fn is NULL) once per
  * (cell, a, b).  Records the time taken as compile_seconds. */
 int rv_posegame_compile(rv_posegame *g, rv_reward_fn fn, void *ud, rv_error *err);
+const rv_posegame_def *rv_posegame_get_def(const rv_posegame *g);
+double rv_posegame_compile_seconds(const rv_posegame *g);
 /* A trained pose game: the game (shared, reference counted) plus values. */
 typedef struct rv_model rv_model;
 

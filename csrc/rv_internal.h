@@ -81,11 +81,19 @@ typedef struct rv_vi_game {
     void *data;
     /* Q[a*nb + b] = R(s,a,b) + discount * sum_s' T(s,a,b,s') V(s') */
     void (*q)(const struct rv_vi_game *g, long s, const rv_vview *V, double *Q);
-    /* sum_a sum_b x[a] y[b] Q(s)[a][b] over the supports (bit masks) */
+    /* sum_a sum_b x[a] y[b] Q(s)[a][b], skipping zero probabilities */
     double (*eval)(const struct rv_vi_game *g, long s, const rv_vview *V, const double *x,
-                   const double *y, uint64_t rows, uint64_t cols);
+                   const double *y);
     /* refresh ghost cells of V after a sweep (may be NULL) */
     void (*sync)(const struct rv_vi_game *g, double *V);
+    /* Compiled policy evaluation (optional): pfill writes one entry of
+     * pentry bytes per pair (a, b) with x[a] y[b] > 0, in (a, b) order, and
+     * the expected reward *rbar; peval returns the discounted expected value
+     * of the n entries, so that V(s) = rbar + peval(...). */
+    size_t pentry;
+    void (*pfill)(const struct rv_vi_game *g, long s, const double *x, const double *y, void *dst,
+                  double *rbar);
+    double (*peval)(const struct rv_vi_game *g, const rv_vview *V, const void *entries, int n);
 } rv_vi_game;
 
 /* The result of training: values (vsize entries) and per-state strategies

@@ -26,6 +26,25 @@ int rvl_opt_boolean(lua_State *L, int idx, const char *key, int dflt, const char
 const char *rvl_opt_string(lua_State *L, int idx, const char *key, const char *dflt,
                            const char *where);
 
+/* A Lua reward function as a core rv_reward_fn: calls fn(s, s2, A[a], B[b])
+ * with s, s2 = {x=, y=, theta=} (s2 is reused between calls) and A, B the
+ * action tables.  fn, acta, actb are stack indices; init pushes 2 tables. */
+typedef struct rvl_reward {
+    lua_State *L;
+    int fn, acta, actb, s, s2;
+    rv_pose last;
+    int have_s;
+} rvl_reward;
+
+void rvl_reward_init(rvl_reward *c, lua_State *L, int fn, int acta, int actb);
+int rvl_reward_call(void *ud, const rv_pose *s, const rv_pose *s2, int a, int b, double *r,
+                    rv_error *err);
+/* The model userdata at idx; raises if it is not one. */
+rv_model *rvl_check_model(lua_State *L, int idx);
+/* If the model at idx carries a Lua reward, pushes it, its action tables and
+ * the two state tables (5 values), fills c and returns 1; else returns 0. */
+int rvl_model_reward(lua_State *L, int idx, rvl_reward *c);
+
 /* Registration of each part's functions into the table at the top. */
 void rvl_open_solver(lua_State *L);
 void rvl_open_model(lua_State *L);
