@@ -97,4 +97,15 @@ void rv_clip_root_world(const rv_clip *c, const double *frame, double p[3], rv_m
 /* Heading of a root rotation (radians) given the axes; prev if degenerate. */
 double rv_heading_of(const rv_m3 *R, const double F[3], const double L[3], double prev);
 
+/* The root needs position channels on all axes and three distinct rotation
+ * channels to be moved on the ground (turning, placing). */
+int rv_clip_check_root(const rv_clip *c, const char *what, rv_error *err);
+/* The root of a frame relative to ground frame g: offset (forward, left, up;
+ * metres) and rotation with g's heading taken out. */
+void rv_root_relative(const rv_clip *c, const double *row, rv_pose g, double off[3], rv_m3 *Rrel);
+/* Sets the root channels of row from a pose relative to g (the inverse of
+ * rv_root_relative); Euler angles nearest to ref's root values. */
+void rv_root_set_relative(const rv_clip *c, double *row, rv_pose g, const double off[3], rv_m3 Rrel,
+                          const double *ref);
+
 #endif
