@@ -7,7 +7,8 @@
  * Layout (little-endian):
  *   header, 48 bytes: magic "\x89RVM\r\n\x1a\n", u32 version, u32 kind,
  *     u64 payload size, u64 compressed size, u32 CRC-32 of the payload,
- *     u32 CRC-32 of the 36 header bytes before it, 8 reserved bytes;
+ *     u32 CRC-32 of the compressed bytes, 4 reserved bytes (0), u32 CRC-32
+ *     of the 44 header bytes before it;
  *   the payload, zlib-compressed (see write_payload for its fields).
  * Saving writes a temporary file beside the target and renames it, so a
  * reader never sees a half-written model.  Loading checks every size against
@@ -57,7 +58,7 @@ typedef struct zw {
     FILE *f;
     z_stream z;
     unsigned char out[CHUNK];
-    uLong crc;
+    uLong crc, ccrc; /* of the payload, of the compressed bytes */
     uint64_t raw, comp;
     int failed;
 } zw;
@@ -78,6 +79,7 @@ static void zw_flush(zw *w, int flush)
             w->failed = 1;
             return;
         }
+        w->ccrc = crc32(w->ccrc, w->out, (uInt)n);
         w->comp += n;
     } while (w->z.avail_out == 0 || (flush == Z_FINISH && rc != Z_STREAM_END));
 }
@@ -230,7 +232,7 @@ int rv_model_save(const rv_model *m, const char *path, int with_rewards, rv_erro
         free(tmp);
         return rv_seterr(err, RV_ENOMEM, "cannot start zlib compression");
     }
-    w.crc = crc32(0L, Z_NULL, 0);
+    w.crc = w.ccrc = crc32(0L, Z_NULL, 0);
     write_payload(&w, m, with_rewards);
     if (!w.failed) {
         w.z.next_in = Z_NULL;
@@ -244,7 +246,8 @@ int rv_model_save(const rv_model *m, const char *path, int with_rewards, rv_erro
     put64(hdr + 16, w.raw);
     put64(hdr + 24, w.comp);
     put32(hdr + 32, (uint32_t)w.crc);
-    put32(hdr + 36, (uint32_t)crc32(crc32(0L, Z_NULL, 0), hdr, 36));
+    put32(hdr + 36, (uint32_t)w.ccrc);
+    put32(hdr + 44, (uint32_t)crc32(crc32(0L, Z_NULL, 0), hdr, 44));
     int ok = !w.failed && fseek(w.f, 0, SEEK_SET) == 0 &&
              fwrite(hdr, 1, HEADER_SIZE, w.f) == HEADER_SIZE && fflush(w.f) == 0 &&
              fsync(fileno(w.f)) == 0;
@@ -267,7 +270,7 @@ typedef struct zr {
     z_stream z;
     unsigned char in[CHUNK];
     uint64_t comp_left; /* compressed bytes not yet read from the file */
-    uLong crc;
+    uLong crc, ccrc;
     uint64_t raw;
     int ended, bad;
     const char *path;
@@ -296,6 +299,7 @@ static int zr_bytes(zr *r, void *p, size_t n)
                 if (want == 0) return zr_fail(r, RV_EFORMAT, "the file is truncated");
                 size_t got = fread(r->in, 1, want, r->f);
                 if (got != want) return zr_fail(r, RV_EFORMAT, "the file is truncated");
+                r->ccrc = crc32(r->ccrc, r->in, (uInt)got);
                 r->comp_left -= got;
                 r->z.next_in = r->in;
                 r->z.avail_in = (uInt)got;
@@ -452,7 +456,7 @@ rv_model *rv_model_load(const char *path, rv_error *err)
         rv_seterr(err, RV_EFORMAT, "'%s' is not a rivals model file", path);
         goto fail;
     }
-    if (get32(hdr + 36) != (uint32_t)crc32(crc32(0L, Z_NULL, 0), hdr, 36)) {
+    if (get32(hdr + 44) != (uint32_t)crc32(crc32(0L, Z_NULL, 0), hdr, 44) || get32(hdr + 40)) {
         rv_seterr(err, RV_EFORMAT, "'%s' is not a valid model file: its header is corrupted", path);
         goto fail;
     }
@@ -467,7 +471,7 @@ rv_model *rv_model_load(const char *path, rv_error *err)
         goto fail;
     }
     uint64_t raw = get64(hdr + 16), comp = get64(hdr + 24);
-    uint32_t crc = get32(hdr + 32);
+    uint32_t crc = get32(hdr + 32), ccrc = get32(hdr + 36);
     if (comp != (uint64_t)st.st_size - HEADER_SIZE) {
         rv_seterr(err, RV_EFORMAT, "'%s' is not a valid model file: it is %s (%llu of %llu bytes)",
                   path, comp > (uint64_t)st.st_size - HEADER_SIZE ? "truncated" : "too long",
@@ -481,7 +485,7 @@ rv_model *rv_model_load(const char *path, rv_error *err)
         goto fail;
     }
     zinit = 1;
-    r.crc = crc32(0L, Z_NULL, 0);
+    r.crc = r.ccrc = crc32(0L, Z_NULL, 0);
 
     rv_posegame_def d;
     memset(&d, 0, sizeof d);
@@ -559,6 +563,7 @@ rv_model *rv_model_load(const char *path, rv_error *err)
             if (r.z.avail_in == 0 && r.comp_left > 0) {
                 size_t want = r.comp_left < CHUNK ? (size_t)r.comp_left : CHUNK;
                 size_t got = fread(r.in, 1, want, f);
+                r.ccrc = crc32(r.ccrc, r.in, (uInt)got);
                 r.comp_left -= got;
                 r.z.next_in = r.in, r.z.avail_in = (uInt)got;
             }
@@ -572,7 +577,7 @@ rv_model *rv_model_load(const char *path, rv_error *err)
             zr_fail(&r, RV_EFORMAT, "its sizes are inconsistent");
             goto fail;
         }
-        if ((uint32_t)r.crc != crc) {
+        if ((uint32_t)r.crc != crc || (uint32_t)r.ccrc != ccrc) {
             zr_fail(&r, RV_EFORMAT, "checksum mismatch (the file is corrupted)");
             goto fail;
         }
