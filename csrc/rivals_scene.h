@@ -179,7 +179,8 @@ typedef struct rv_scene_event {
 const rv_scene_event *rv_scene_events(const rv_scene *sc, long *n);
 
 /* A bullet: fired at time t0 from (x0, y0) along heading phi; it flies until
- * t1, when it hit a character (target >= 0) or reached its range. */
+ * t1, when it hit a character (target >= 0), reached its range or the scene
+ * ended. */
 typedef struct rv_scene_bullet {
     int shooter, target;
     double t0, t1;

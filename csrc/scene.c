@@ -863,7 +863,13 @@ static int advance(rv_scene *sc, rv_error *err)
     }
     if ((rc = record_frames(sc, tn, err))) return rc;
     sc->t = tn;
-    if (t_over >= 0 || !team_active(sc, RV_TEAM_A) || !team_active(sc, RV_TEAM_B)) sc->over = 1;
+    if (t_over >= 0 || !team_active(sc, RV_TEAM_A) || !team_active(sc, RV_TEAM_B)) {
+        sc->over = 1;
+        /* bullets still flying end with the scene */
+        for (long q = 0; q < sc->nlive; q++)
+            if (sc->bul[sc->live[q]].t1 > tn) sc->bul[sc->live[q]].t1 = tn;
+        sc->nlive = 0;
+    }
     return RV_OK;
 }
 
