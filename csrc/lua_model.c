@@ -37,12 +37,31 @@ typedef struct {
 
 /* ------------------------------------------------------------ helpers */
 
+/* The value at idx for a message: numbers as %.14g ("nan", not "-nan"),
+ * other values by type. */
+static const char *value_text(lua_State *L, int idx, char *buf, size_t len)
+{
+    if (lua_type(L, idx) == LUA_TNUMBER) {
+        if (lua_isinteger(L, idx))
+            snprintf(buf, len, "%lld", (long long)lua_tointeger(L, idx));
+        else {
+            double v = lua_tonumber(L, idx);
+            if (isnan(v))
+                snprintf(buf, len, "nan");
+            else
+                snprintf(buf, len, "%.14g", v);
+        }
+        return buf;
+    }
+    return luaL_typename(L, idx);
+}
+
 static double field_number(lua_State *L, int idx, const char *key, const char *where)
 {
     int isnum;
     lua_getfield(L, idx, key);
     double v = lua_tonumberx(L, -1, &isnum);
-    if (!isnum) luaL_error(L, "%s: field '%s' must be a number", where, key);
+    if (!isnum) rvl_errorf(L, "%s: field '%s' must be a number", where, key);
     lua_pop(L, 1);
     return v;
 }
@@ -53,7 +72,7 @@ static int field_int(lua_State *L, int idx, const char *key, const char *where)
     lua_getfield(L, idx, key);
     lua_Integer v = lua_tointegerx(L, -1, &isnum);
     if (!isnum || v < -2147483647 || v > 2147483647)
-        luaL_error(L, "%s: field '%s' must be an integer", where, key);
+        rvl_errorf(L, "%s: field '%s' must be an integer", where, key);
     lua_pop(L, 1);
     return (int)v;
 }
@@ -156,14 +175,14 @@ static void check_train_opts(lua_State *L, int idx, rv_train_opts *o, progress_c
     else if (strcmp(solver, "glpk") == 0)
         o->solver = RV_SOLVER_GLPK;
     else
-        luaL_error(L, "%s: field 'solver' must be \"fast\" or \"glpk\" (got \"%s\")", where, solver);
+        rvl_errorf(L, "%s: field 'solver' must be \"fast\" or \"glpk\" (got \"%s\")", where, solver);
     const char *scheme = rvl_opt_string(L, idx, "scheme", "pi", where);
     if (strcmp(scheme, "pi") == 0)
         o->scheme = RV_SCHEME_PI;
     else if (strcmp(scheme, "vi") == 0)
         o->scheme = RV_SCHEME_VI;
     else
-        luaL_error(L, "%s: field 'scheme' must be \"pi\" or \"vi\" (got \"%s\")", where, scheme);
+        rvl_errorf(L, "%s: field 'scheme' must be \"pi\" or \"vi\" (got \"%s\")", where, scheme);
     int t = lua_getfield(L, idx, "progress");
     if (t == LUA_TFUNCTION) {
         p->fn = lua_gettop(L); /* stays on the stack during training */
@@ -173,7 +192,7 @@ static void check_train_opts(lua_State *L, int idx, rv_train_opts *o, progress_c
     if (t == LUA_TBOOLEAN) {
         if (lua_toboolean(L, -1)) p->print = 1, o->progress = progress_cb, o->progress_ud = p;
     } else if (t != LUA_TNIL)
-        luaL_error(L, "%s: field 'progress' must be a function or a boolean (got %s)", where,
+        rvl_errorf(L, "%s: field 'progress' must be a function or a boolean (got %s)", where,
                    lua_typename(L, t));
     lua_pop(L, 1);
 }
@@ -184,7 +203,7 @@ static void finish_progress(lua_State *L, progress_ctx *p, int rc, const rv_erro
     if (p->print) fputc('\n', stderr);
     if (rc == RV_OK) return;
     if (p->failed) {
-        luaL_error(L, "%s: progress function failed: %s", where, lua_tostring(L, -1));
+        rvl_errorf(L, "%s: progress function failed: %s", where, lua_tostring(L, -1));
     }
     rvl_raise(L, where, err);
 }
@@ -266,7 +285,7 @@ int rvl_model_reward(lua_State *L, int idx, rvl_reward *c)
 static posegame_ud *check_posegame(lua_State *L, int idx)
 {
     posegame_ud *u = luaL_checkudata(L, idx, POSEGAME);
-    if (!u->g) luaL_error(L, "rivals: the game has been closed");
+    if (!u->g) rvl_errorf(L, "rivals: the game has been closed");
     return u;
 }
 
@@ -287,14 +306,14 @@ static void read_set(lua_State *L, int idx, rv_actionset_def *s, rv_move *moves,
     s->name = rvl_opt_string(L, idx, "name", NULL, where);
     s->duration = rvl_opt_number(L, idx, "duration", 1.0, where);
     lua_getfield(L, idx, "moves");
-    if (!lua_istable(L, -1)) luaL_error(L, "%s: action set has no moves", where);
+    if (!lua_istable(L, -1)) rvl_errorf(L, "%s: action set has no moves", where);
     lua_Integer n = luaL_len(L, -1);
-    if (n < 1 || n > 64) luaL_error(L, "%s: an action set needs 1 to 64 actions (got %d)", where,
+    if (n < 1 || n > 64) rvl_errorf(L, "%s: an action set needs 1 to 64 actions (got %d)", where,
                                     (int)n);
     s->n = (int)n;
     for (int i = 0; i < n; i++) {
         lua_rawgeti(L, -1, i + 1);
-        if (!lua_istable(L, -1)) luaL_error(L, "%s: move %d is not a table", where, i + 1);
+        if (!lua_istable(L, -1)) rvl_errorf(L, "%s: move %d is not a table", where, i + 1);
         int t = lua_gettop(L);
         moves[i].dx = field_number(L, t, "dx", where);
         moves[i].dy = field_number(L, t, "dy", where);
@@ -318,7 +337,7 @@ static void read_def(lua_State *L, int idx, rv_posegame_def *d, rv_move *ma, rv_
     memset(d, 0, sizeof *d);
     d->name = rvl_opt_string(L, idx, "name", "game", where);
     lua_getfield(L, idx, "grid");
-    if (!lua_istable(L, -1)) luaL_error(L, "%s: field 'grid' must be a table", where);
+    if (!lua_istable(L, -1)) rvl_errorf(L, "%s: field 'grid' must be a table", where);
     int g = lua_gettop(L);
     d->grid.radius = field_number(L, g, "radius", where);
     d->grid.nx = field_int(L, g, "nx", where);
@@ -338,7 +357,7 @@ static void read_def(lua_State *L, int idx, rv_posegame_def *d, rv_move *ma, rv_
     else if (strcmp(tr, "paper") == 0)
         d->transition = RV_TRANSITION_PAPER;
     else
-        luaL_error(L, "%s: field 'transition' must be \"exact\" or \"paper\" (got \"%s\")", where,
+        rvl_errorf(L, "%s: field 'transition' must be \"exact\" or \"paper\" (got \"%s\")", where,
                    tr);
     const char *bi = rvl_opt_string(L, idx, "builtin", NULL, where);
     if (!bi)
@@ -350,10 +369,10 @@ static void read_def(lua_State *L, int idx, rv_posegame_def *d, rv_move *ma, rv_
     else if (strcmp(bi, "shoot") == 0)
         d->builtin = RV_REWARD_SHOOT;
     else
-        luaL_error(L, "%s: unknown builtin reward \"%s\"", where, bi);
+        rvl_errorf(L, "%s: unknown builtin reward \"%s\"", where, bi);
     d->builtin_param = rvl_opt_number(L, idx, "builtin_param", 0, where);
     double lim = rvl_opt_number(L, idx, "memory_limit", 0, where);
-    if (!(lim >= 0)) luaL_error(L, "%s: field 'memory_limit' must be >= 0", where);
+    if (!(lim >= 0)) rvl_errorf(L, "%s: field 'memory_limit' must be >= 0", where);
     d->memory_limit = lim >= 1.8e19 ? SIZE_MAX : (size_t)lim;
 }
 
@@ -376,7 +395,7 @@ static int l_posegame(lua_State *L)
     return 1;
 }
 
-/* core.posegame_estimate(def) -> bytes */
+/* core.posegame_estimate(def) -> bytes; raises if they would not fit */
 static int l_posegame_estimate(lua_State *L)
 {
     rv_posegame_def d;
@@ -385,7 +404,11 @@ static int l_posegame_estimate(lua_State *L)
     read_def(L, 1, &d, ma, mb, na, nb);
     size_t bytes;
     rv_error err;
-    if (rv_posegame_estimate(&d, &bytes, &err)) return rvl_raise(L, "rivals.game", &err);
+    if (rv_posegame_check(&d, &bytes, &err)) {
+        char where[160];
+        snprintf(where, sizeof where, "rivals.game '%s'", d.name);
+        return rvl_raise(L, where, &err);
+    }
     lua_pushnumber(L, (lua_Number)bytes);
     return 1;
 }
@@ -422,7 +445,7 @@ static int l_posegame_compile(lua_State *L)
         if (!lua_isnil(L, 2)) {
             lua_pushvalue(L, 2);
             if (lua_getinfo(L, ">S", &ar)) {
-                return luaL_error(L, "%s: reward (%s:%d) %s", where, ar.short_src, ar.linedefined,
+                return rvl_errorf(L, "%s: reward (%s:%d) %s", where, ar.short_src, ar.linedefined,
                                   strncmp(err.msg, "reward ", 7) == 0 ? err.msg + 7 : err.msg);
             }
         }
@@ -473,7 +496,7 @@ static int l_posegame_train(lua_State *L)
 rv_model *rvl_check_model(lua_State *L, int idx)
 {
     model_ud *u = luaL_checkudata(L, idx, MODEL);
-    if (!u->m) luaL_error(L, "rivals: the model has been closed");
+    if (!u->m) rvl_errorf(L, "rivals: the model has been closed");
     return u->m;
 }
 
@@ -492,7 +515,7 @@ static rv_pose check_state(lua_State *L, int i)
     s.y = luaL_checknumber(L, i + 1);
     s.th = luaL_checknumber(L, i + 2);
     if (!isfinite(s.x) || !isfinite(s.y) || !isfinite(s.th))
-        luaL_error(L, "rivals: state (x=%g, y=%g, theta=%g) must be finite", s.x, s.y, s.th);
+        rvl_errorf(L, "rivals: state (x=%g, y=%g, theta=%g) must be finite", s.x, s.y, s.th);
     return s;
 }
 
@@ -691,7 +714,7 @@ static int l_markov(lua_State *L)
     const char *where = luaL_optstring(L, 7, "rivals.markov");
     lua_settop(L, 7);
     if (n < 1 || n > 2147483647 || na < 1 || na > 1024 || nb < 1 || nb > 1024)
-        return luaL_error(L, "%s: bad sizes", where);
+        return rvl_errorf(L, "%s: bad sizes", where);
     markov_ud *u = lua_newuserdatauv(L, sizeof *u, 0);
     u->g = NULL;
     luaL_setmetatable(L, MARKOV);
@@ -710,31 +733,33 @@ static int l_markov(lua_State *L)
                 lua_pushvalue(L, 6);
                 lua_pushinteger(L, s), lua_pushinteger(L, a), lua_pushinteger(L, b);
                 if (lua_pcall(L, 3, 1, 0) != LUA_OK)
-                    return luaL_error(L, "%s: reward(%d, %d, %d) raised an error: %s", where,
+                    return rvl_errorf(L, "%s: reward(%d, %d, %d) raised an error: %s", where,
                                       (int)s, (int)a, (int)b, lua_tostring(L, -1));
                 int isnum;
                 double r = lua_tonumberx(L, -1, &isnum);
                 if (!isnum || lua_type(L, -1) != LUA_TNUMBER)
-                    return luaL_error(L, "%s: reward(%d, %d, %d) returned %s (a number is needed)",
+                    return rvl_errorf(L, "%s: reward(%d, %d, %d) returned %s (a number is needed)",
                                       where, (int)s, (int)a, (int)b, luaL_typename(L, -1));
-                if (!isfinite(r))
-                    return luaL_error(L, "%s: reward(%d, %d, %d) returned %f", where, (int)s,
-                                      (int)a, (int)b, r);
+                if (!isfinite(r)) {
+                    char vt[64];
+                    return rvl_errorf(L, "%s: reward(%d, %d, %d) returned %s", where, (int)s,
+                                      (int)a, (int)b, value_text(L, -1, vt, sizeof vt));
+                }
                 lua_pop(L, 1);
                 lua_pushvalue(L, 5);
                 lua_pushinteger(L, s), lua_pushinteger(L, a), lua_pushinteger(L, b);
                 if (lua_pcall(L, 3, 1, 0) != LUA_OK)
-                    return luaL_error(L, "%s: transition(%d, %d, %d) raised an error: %s", where,
+                    return rvl_errorf(L, "%s: transition(%d, %d, %d) raised an error: %s", where,
                                       (int)s, (int)a, (int)b, lua_tostring(L, -1));
                 int t = lua_gettop(L);
                 if (!lua_istable(L, t))
-                    return luaL_error(L,
+                    return rvl_errorf(L,
                                       "%s: transition(%d, %d, %d) returned %s (a list of {state, "
                                       "probability} is needed)",
                                       where, (int)s, (int)a, (int)b, luaL_typename(L, t));
                 lua_Integer k = luaL_len(L, t);
                 if (k < 0 || k > 1000000)
-                    return luaL_error(L, "%s: transition(%d, %d, %d) returned %d successors",
+                    return rvl_errorf(L, "%s: transition(%d, %d, %d) returned %d successors",
                                       where, (int)s, (int)a, (int)b, (int)k);
                 if ((size_t)k > cap || !succ) {
                     while ((size_t)k > cap) cap *= 2;
@@ -745,7 +770,7 @@ static int l_markov(lua_State *L)
                 double total = 0;
                 for (lua_Integer i = 1; i <= k; i++) {
                     if (lua_rawgeti(L, t, i) != LUA_TTABLE)
-                        return luaL_error(L,
+                        return rvl_errorf(L,
                                           "%s: transition(%d, %d, %d): successor %d must be a "
                                           "table {state, probability}",
                                           where, (int)s, (int)a, (int)b, (int)i);
@@ -755,24 +780,25 @@ static int l_markov(lua_State *L)
                     int ok1, ok2;
                     lua_Integer s2 = lua_tointegerx(L, -2, &ok1);
                     double p = lua_tonumberx(L, -1, &ok2);
+                    char vt[64];
                     if (!ok1 || s2 < 1 || s2 > n)
-                        return luaL_error(L,
+                        return rvl_errorf(L,
                                           "%s: transition(%d, %d, %d): successor %d has state %s, "
                                           "out of range 1..%d",
                                           where, (int)s, (int)a, (int)b, (int)i,
-                                          luaL_tolstring(L, -2, NULL), (int)n);
+                                          value_text(L, -2, vt, sizeof vt), (int)n);
                     if (!ok2 || !(p >= 0) || !isfinite(p))
-                        return luaL_error(L,
+                        return rvl_errorf(L,
                                           "%s: transition(%d, %d, %d): successor %d has "
                                           "probability %s (must be a number >= 0)",
                                           where, (int)s, (int)a, (int)b, (int)i,
-                                          luaL_tolstring(L, -1, NULL));
+                                          value_text(L, -1, vt, sizeof vt));
                     total += p;
                     succ[i - 1] = (long)s2 - 1, prob[i - 1] = p;
                     lua_pop(L, 3);
                 }
                 if (total > 1 + 1e-12)
-                    return luaL_error(L,
+                    return rvl_errorf(L,
                                       "%s: transition(%d, %d, %d): probabilities sum to %.17g, "
                                       "more than 1",
                                       where, (int)s, (int)a, (int)b, total);
@@ -788,7 +814,7 @@ static int l_markov(lua_State *L)
 static int l_markov_train(lua_State *L)
 {
     markov_ud *u = luaL_checkudata(L, 1, MARKOV);
-    if (!u->g) return luaL_error(L, "rivals: the game has been closed");
+    if (!u->g) return rvl_errorf(L, "rivals: the game has been closed");
     const char *where = "rivals.markov: train";
     rv_train_opts o;
     progress_ctx p;
@@ -807,7 +833,7 @@ static int l_markov_train(lua_State *L)
 static rv_markov_model *check_mmodel(lua_State *L)
 {
     mmodel_ud *u = luaL_checkudata(L, 1, MMODEL);
-    if (!u->m) luaL_error(L, "rivals: the model has been closed");
+    if (!u->m) rvl_errorf(L, "rivals: the model has been closed");
     return u->m;
 }
 
@@ -815,7 +841,7 @@ static long check_mstate(lua_State *L, rv_markov_model *m)
 {
     lua_Integer s = luaL_checkinteger(L, 2);
     long n = rv_markov_model_states(m);
-    if (s < 1 || s > n) luaL_error(L, "rivals.markov: state %d is out of range 1..%d", (int)s, (int)n);
+    if (s < 1 || s > n) rvl_errorf(L, "rivals.markov: state %d is out of range 1..%d", (int)s, (int)n);
     return (long)s - 1;
 }
 
@@ -875,14 +901,14 @@ static int l_rng_pick(lua_State *L)
     rv_rng *r = check_rng(L);
     luaL_checktype(L, 2, LUA_TTABLE);
     lua_Integer n = luaL_len(L, 2);
-    if (n < 1 || n > 4096) return luaL_error(L, "rng:pick: needs 1 to 4096 probabilities");
+    if (n < 1 || n > 4096) return rvl_errorf(L, "rng:pick: needs 1 to 4096 probabilities");
     double p[4096];
     for (lua_Integer i = 1; i <= n; i++) {
         lua_rawgeti(L, 2, i);
         int ok;
         p[i - 1] = lua_tonumberx(L, -1, &ok);
         if (!ok || !(p[i - 1] >= 0) || !isfinite(p[i - 1]))
-            return luaL_error(L, "rng:pick: p[%d] must be a finite number >= 0", (int)i);
+            return rvl_errorf(L, "rng:pick: p[%d] must be a finite number >= 0", (int)i);
         lua_pop(L, 1);
     }
     lua_pushinteger(L, rv_rng_pick(r, p, (int)n) + 1);
@@ -989,7 +1015,7 @@ static int l_grid_centre(lua_State *L)
 {
     rv_grid g = check_grid(L, 1);
     lua_Integer c = luaL_checkinteger(L, 2);
-    if (c < 1 || c > rv_grid_cells(&g)) return luaL_error(L, "rivals.grid: cell %d out of range", (int)c);
+    if (c < 1 || c > rv_grid_cells(&g)) return rvl_errorf(L, "rivals.grid: cell %d out of range", (int)c);
     rv_pose s = rv_grid_centre(&g, (long)c - 1);
     lua_pushnumber(L, s.x);
     lua_pushnumber(L, s.y);

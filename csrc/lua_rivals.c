@@ -4,11 +4,24 @@
  */
 #include "rvl.h"
 
+#include <stdarg.h>
+#include <stdio.h>
 #include <string.h>
+
+int rvl_errorf(lua_State *L, const char *fmt, ...)
+{
+    char buf[1024];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    lua_pushstring(L, buf);
+    return lua_error(L);
+}
 
 int rvl_raise(lua_State *L, const char *where, const rv_error *err)
 {
-    return luaL_error(L, "%s: %s: %s", where, rv_code_name(err->code), err->msg);
+    return rvl_errorf(L, "%s: %s: %s", where, rv_code_name(err->code), err->msg);
 }
 
 int rvl_fail(lua_State *L, const rv_error *err)
@@ -31,7 +44,7 @@ double rvl_opt_number(lua_State *L, int idx, const char *key, double dflt, const
     if (t == LUA_TNUMBER)
         v = lua_tonumber(L, -1);
     else if (t != LUA_TNIL)
-        luaL_error(L, "%s: field '%s' must be a number (got %s)", where, key, lua_typename(L, t));
+        rvl_errorf(L, "%s: field '%s' must be a number (got %s)", where, key, lua_typename(L, t));
     lua_pop(L, 1);
     return v;
 }
@@ -47,7 +60,7 @@ lua_Integer rvl_opt_integer(lua_State *L, int idx, const char *key, lua_Integer 
         v = lua_tointegerx(L, -1, &ok);
     }
     if (!ok)
-        luaL_error(L, "%s: field '%s' must be an integer (got %s)", where, key,
+        rvl_errorf(L, "%s: field '%s' must be an integer (got %s)", where, key,
                    t == LUA_TNUMBER ? lua_tostring(L, -1) : lua_typename(L, t));
     lua_pop(L, 1);
     return v;
@@ -59,7 +72,7 @@ int rvl_opt_boolean(lua_State *L, int idx, const char *key, int dflt, const char
     if (t == LUA_TBOOLEAN)
         v = lua_toboolean(L, -1);
     else if (t != LUA_TNIL)
-        luaL_error(L, "%s: field '%s' must be a boolean (got %s)", where, key, lua_typename(L, t));
+        rvl_errorf(L, "%s: field '%s' must be a boolean (got %s)", where, key, lua_typename(L, t));
     lua_pop(L, 1);
     return v;
 }
@@ -72,7 +85,7 @@ const char *rvl_opt_string(lua_State *L, int idx, const char *key, const char *d
     if (t == LUA_TSTRING)
         v = lua_tostring(L, -1); /* stays alive: the table holds it */
     else if (t != LUA_TNIL)
-        luaL_error(L, "%s: field '%s' must be a string (got %s)", where, key, lua_typename(L, t));
+        rvl_errorf(L, "%s: field '%s' must be a string (got %s)", where, key, lua_typename(L, t));
     lua_pop(L, 1);
     return v;
 }

@@ -125,20 +125,27 @@ oom:
     return NULL;
 }
 
-rv_posegame *rv_posegame_new(const rv_posegame_def *d, rv_error *err)
+int rv_posegame_check(const rv_posegame_def *d, size_t *out, rv_error *err)
 {
     size_t bytes;
-    if (rv_posegame_estimate(d, &bytes, err)) return NULL;
+    int rc = rv_posegame_estimate(d, &bytes, err);
+    if (rc) return rc;
+    if (out) *out = bytes;
     size_t limit = d->memory_limit ? d->memory_limit : rv_physical_memory();
     if (limit && bytes > limit) {
         char b1[32], b2[32];
-        rv_seterr(err, RV_ENOMEM,
-                  "grid %d x %d x %d with %d x %d actions needs %s for its tables, more than the "
-                  "%s allowed",
-                  d->grid.nx, d->grid.ny, d->grid.ntheta, d->a.n, d->b.n,
-                  rv_bytes_text(bytes, b1, sizeof b1), rv_bytes_text(limit, b2, sizeof b2));
-        return NULL;
+        return rv_seterr(err, RV_ENOMEM,
+                         "grid %d x %d x %d with %d x %d actions needs %s for its tables, more "
+                         "than the %s allowed",
+                         d->grid.nx, d->grid.ny, d->grid.ntheta, d->a.n, d->b.n,
+                         rv_bytes_text(bytes, b1, sizeof b1), rv_bytes_text(limit, b2, sizeof b2));
     }
+    return RV_OK;
+}
+
+rv_posegame *rv_posegame_new(const rv_posegame_def *d, rv_error *err)
+{
+    if (rv_posegame_check(d, NULL, err)) return NULL;
     return rv_posegame_alloc(d, 1, err);
 }
 

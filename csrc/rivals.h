@@ -283,8 +283,10 @@ typedef struct rv_posegame rv_posegame;
 
 /* Bytes the game's tables will take (rewards, stencils, values, strategies). */
 int rv_posegame_estimate(const rv_posegame_def *def, size_t *bytes, rv_error *err);
-/* Validates def, estimates the tables and refuses (RV_ENOMEM, with the size in
- * the message) if they exceed the memory limit, then allocates. */
+/* Validates def and estimates its tables (*bytes, may be NULL); refuses with
+ * RV_ENOMEM, giving the size, if they exceed def's memory limit. */
+int rv_posegame_check(const rv_posegame_def *def, size_t *bytes, rv_error *err);
+/* rv_posegame_check, then allocates. */
 rv_posegame *rv_posegame_new(const rv_posegame_def *def, rv_error *err);
 void rv_posegame_free(rv_posegame *g);
 /* Fills the reward table, calling fn (or the builtin if fn is NULL) once per

@@ -12,6 +12,13 @@
 #include <lauxlib.h>
 #include <lua.h>
 
+/* Raises a Lua error with a printf-formatted message (any conversion, unlike
+ * luaL_error) and no position prefix: messages say where themselves. */
+int rvl_errorf(lua_State *L, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
 /* Raises a Lua error "<where>: <class>: <message>" from a core error. */
 int rvl_raise(lua_State *L, const char *where, const rv_error *err);
 /* Pushes nil, "<message>", "<class>" and returns 3. */

@@ -32,6 +32,7 @@ local function is_int(v) return math.type(v) == "integer" or (type(v) == "number
 local function is_finite(v) return type(v) == "number" and v == v and v > -huge and v < huge end
 local function show(v)
    if type(v) == "string" then return fmt("%q", v) end
+   if type(v) == "number" and v ~= v then return "nan" end
    if type(v) == "number" or type(v) == "boolean" or v == nil then return tostring(v) end
    return type(v)
 end
@@ -49,25 +50,28 @@ local function check_fields(t, allowed, where, skip_array)
    end
 end
 
-local function opt_number(t, key, where, dflt, lo, hi, lo_open, hi_open)
+-- label: the field's name in messages (default key), e.g. "grid.nx"
+local function opt_number(t, key, where, dflt, lo, hi, lo_open, hi_open, label)
    local v = t[key]
+   label = label or key
    if v == nil then return dflt end
-   if not is_finite(v) then fail(where, "field '%s' must be a finite number (got %s)", key, show(v)) end
+   if not is_finite(v) then fail(where, "field '%s' must be a finite number (got %s)", label, show(v)) end
    if lo and (v < lo or (lo_open and v == lo)) or hi and (v > hi or (hi_open and v == hi)) then
-      fail(where, "field '%s' must be in %s%s, %s%s (got %s)", key, lo_open and "(" or "[",
+      fail(where, "field '%s' must be in %s%s, %s%s (got %s)", label, lo_open and "(" or "[",
            lo and tostring(lo) or "-inf", hi and tostring(hi) or "inf", hi_open and ")" or "]", show(v))
    end
    return v
 end
 
-local function opt_int(t, key, where, dflt, lo, hi)
+local function opt_int(t, key, where, dflt, lo, hi, label)
    local v = t[key]
+   label = label or key
    if v == nil then return dflt end
    if not is_int(v) or (lo and v < lo) or (hi and v > hi) then
       if hi then
-         fail(where, "field '%s' must be an integer in [%d, %d] (got %s)", key, lo, hi, show(v))
+         fail(where, "field '%s' must be an integer in [%d, %d] (got %s)", label, lo, hi, show(v))
       end
-      fail(where, "field '%s' must be an integer >= %d (got %s)", key, lo, show(v))
+      fail(where, "field '%s' must be an integer >= %d (got %s)", label, lo, show(v))
    end
    return math.tointeger(v)
 end
@@ -240,10 +244,10 @@ function M.game(def)
    if type(grid) ~= "table" then fail(where, "field 'grid' must be a table (got %s)", show(grid)) end
    check_fields(grid, { radius = true, nx = true, ny = true, ntheta = true }, where .. ": grid")
    local g = {
-      radius = opt_number(grid, "radius", where .. ": grid", 20, 0, nil, true),
-      nx = opt_int(grid, "nx", where .. ": grid", 40, 2, 65536),
-      ny = opt_int(grid, "ny", where .. ": grid", 40, 2, 65536),
-      ntheta = opt_int(grid, "ntheta", where .. ": grid", 36, 1, 65536),
+      radius = opt_number(grid, "radius", where, 20, 0, nil, true, nil, "grid.radius"),
+      nx = opt_int(grid, "nx", where, 40, 2, 65536, "grid.nx"),
+      ny = opt_int(grid, "ny", where, 40, 2, 65536, "grid.ny"),
+      ntheta = opt_int(grid, "ntheta", where, 36, 1, 65536, "grid.ntheta"),
    }
    if grid.radius == nil or grid.nx == nil or grid.ny == nil or grid.ntheta == nil then
       for _, k in ipairs({ "radius", "nx", "ny", "ntheta" }) do
