@@ -11,7 +11,7 @@
  * one Euler channel), unwrapped along the clip and smoothed by two passes of
  * a moving average one gait cycle long: the pelvis yaws +-5..15 degrees per
  * step, and a one-cycle average removes that wobble and its harmonics while
- * keeping the heading's trend.
+ * keeping the heading's trend.  The track's position is the root's own.
  */
 #include "rv_clip_internal.h"
 
@@ -560,14 +560,14 @@ static int smooth2(double *v, int n, int hw, rv_error *err)
     return RV_OK;
 }
 
-/* The gait cycle in seconds: the lag in [0.5, 2] s at which poses repeat
+/* The gait cycle in seconds: the lag in [0.5, 2.5] s at which poses repeat
  * best (in the raw root frames), or 1 s if nothing repeats clearly. */
 static double gait_period(const rv_clip *c, rv_error *err, int *rc)
 {
     double h = c->frame_time;
     int step = (int)nearbyint(1.0 / (60.0 * h));
     if (step < 1) step = 1;
-    int lmin = (int)ceil(0.5 / h), lmax = (int)floor(2.0 / h);
+    int lmin = (int)ceil(0.5 / h), lmax = (int)floor(2.5 / h);
     *rc = RV_OK;
     if (c->nframes < lmin + 2) return 1.0;
     if (lmax > c->nframes - 2) lmax = c->nframes - 2;
@@ -619,25 +619,34 @@ static double gait_period(const rv_clip *c, rv_error *err, int *rc)
 int rv_clip_compute_track(rv_clip *c, rv_error *err)
 {
     double F[3], L[3], U[3], s = c->opts.scale, prev = 0;
+    int n = c->nframes;
     rv_clip_axes(&c->opts, F, L, U);
-    double *ph = malloc((size_t)c->nframes * sizeof *ph);
-    if (!ph) return rv_seterr(err, RV_ENOMEM, "out of memory");
-    for (int f = 0; f < c->nframes; f++) {
+    double *v = malloc(3 * (size_t)n * sizeof *v); /* x, y, heading */
+    if (!v) return rv_seterr(err, RV_ENOMEM, "out of memory");
+    for (int f = 0; f < n; f++) {
         double p[3];
         rv_m3 R;
         rv_clip_root_world(c, c->data + (size_t)f * (size_t)c->nchan, p, &R);
-        c->track[f].x = dot3(p, F) * s;
-        c->track[f].y = dot3(p, L) * s;
+        v[f] = dot3(p, F) * s;
+        v[n + f] = dot3(p, L) * s;
         double a = rv_heading_of(&R, F, L, prev);
         if (f > 0) a = prev + rv_wrap_pi(a - prev); /* unwrap */
-        ph[f] = prev = a;
+        v[2 * n + f] = prev = a;
     }
     double w = c->opts.smooth;
     int rc = RV_OK;
     if (w < 0) w = gait_period(c, err, &rc);
-    if (!rc && w > 0) rc = smooth2(ph, c->nframes, (int)nearbyint(w / (2 * c->frame_time)), err);
-    for (int f = 0; f < c->nframes; f++) c->track[f].th = ph[f];
-    free(ph);
+    int hw = (int)nearbyint(w / (2 * c->frame_time));
+    /* the heading only: smoothing the position too would move the track off
+     * the root by the sideways sway, differently at a window's two ends,
+     * and make loops match worse */
+    if (!rc && w > 0) rc = smooth2(v + 2 * (size_t)n, n, hw, err);
+    for (int f = 0; f < n; f++) {
+        c->track[f].x = v[f];
+        c->track[f].y = v[n + f];
+        c->track[f].th = v[2 * n + f];
+    }
+    free(v);
     return rc;
 }
 

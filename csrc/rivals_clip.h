@@ -7,9 +7,9 @@
  * frames of raw channel values, exactly as in a BVH file, plus a ground track:
  * one ground pose (x, y, phi) per frame in DESIGN's frames (metres, +x
  * forward, +y left, counter-clockwise).  The track is the root projected on
- * the ground with the heading taken from the root's full rotation and
+ * the ground, with the heading taken from the root's full rotation and
  * smoothed over a gait cycle, so that pelvis sway does not leak into a
- * segment's (dx, dy, dtheta).  Frames are numbered from 0 in C.
+ * segment's dtheta.  Frames are numbered from 0 in C.
  */
 #ifndef RIVALS_CLIP_H
 #define RIVALS_CLIP_H

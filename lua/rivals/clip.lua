@@ -289,4 +289,49 @@ function M.resolve_action(spec, where)
             loop_error = c:loop_error(), first = first, last = last }
 end
 
+--- The straight segment an action set's turning variants are edited from:
+-- the best loop window of a capture in the mocap folder, or, when the folder
+-- or the file is missing, a procedural clip (and a note on stderr unless
+-- def.quiet).  def = { capture = "cmu_....bvh", window = { first, last }
+-- (else the best loop window), search = { first =, last =, min_speed =,
+-- tolerance = } (cycles() options), duration = 1, mocap = folder,
+-- procedural = { style =, speed =, step_rate = } }.
+-- Returns clip, info = { source =, procedural = bool, file =, first =, last =,
+-- loop_error = }.
+function M.base_segment(def)
+   local where = "rivals.clip.base_segment"
+   if type(def) ~= "table" then fail(where, "expected a table (got %s)", type(def)) end
+   local duration = def.duration or 1
+   local path = def.capture and M.capture(def.capture, def.mocap)
+   if path then
+      local take, msg = M.load(path, def.load)
+      if not take then fail(where, "%s", msg) end
+      local first, last
+      if def.window then
+         first, last = def.window[1], def.window[2]
+      else
+         local s = {}
+         for k, v in pairs(def.search or {}) do s[k] = v end
+         s.duration, s.max = duration, 1
+         local w = take:cycles(s)[1]
+         if not w then fail(where, "no loop window of about %g s in %s", duration, path) end
+         first, last = w.first, w.last
+      end
+      local seg = take:cut(first, last)
+      take:close()
+      return seg, { source = fmt("%s frames %d..%d", def.capture, first, last), procedural = false,
+                    file = path, first = first, last = last, loop_error = seg:loop_error() }
+   end
+   local p = {}
+   for k, v in pairs(def.procedural or {}) do p[k] = v end
+   p.duration = duration
+   local seg = M.procedural(p)
+   local why = def.capture and (M.mocap_dir(def.mocap) and "not in the mocap folder" or "no mocap folder")
+               or "no capture named"
+   local source = fmt("procedural %s at %.2f m/s (%s: %s)", p.style or "walk", p.speed or 1.2,
+                      def.capture or "-", why)
+   if not def.quiet then io.stderr:write("rivals.clip: ", source, "\n") end
+   return seg, { source = source, procedural = true, loop_error = seg:loop_error() }
+end
+
 return M
