@@ -17,7 +17,8 @@
 --      capture_radius = 0.5,  -- chase: a team-A member this close catches a team-B one
 --      fire_interval = 1,     -- shooting: every character fires along its facing (s)
 --      bullet_speed = 10, bullet_range = 15, hit_radius = 0.4,
---      fps = 30,              -- recorded root frames per second (0: none)
+--      fps = 30,              -- recorded root frames per second (0: none); default:
+--                             -- the clips' frame rate, or 30 for number-only actions
 --      substep = 1/60,        -- longest simulation sub-step for hits and captures (s)
 --      paths = true,          -- follow clip root paths where actions have clips
 --      choose_opponent = function(me, candidates, scene) return id or nil end,
@@ -81,14 +82,32 @@ local function number_field(def, key, lo, lo_open, allow_inf)
    return v
 end
 
--- The root path of a clip action as local poses over the segment, if the
--- clip module can give one.
+-- The root path of a clip action: its ground track as local poses in the
+-- first frame's frame (x forward, y left), uniform in time over the segment.
 local function clip_path(act)
-   if not act or not act.clip then return nil end
-   local ok, clipmod = pcall(require, "rivals.clip")
-   if not ok or type(clipmod) ~= "table" or type(clipmod.root_path) ~= "function" then return nil end
-   local ok2, path = pcall(clipmod.root_path, act.clip)
-   if ok2 and type(path) == "table" and #path >= 2 then return path end
+   local c = act and act.clip
+   if not c then return nil end
+   local ok, path = pcall(function() return c:root_path() end)
+   if not ok or type(path) ~= "table" or #path < 2 then return nil end
+   local p0 = path[1]
+   local cs, sn = math.cos(p0.phi), math.sin(p0.phi)
+   local out = {}
+   for k, p in ipairs(path) do
+      local dx, dy = p.x - p0.x, p.y - p0.y
+      out[k] = { x = cs * dx + sn * dy, y = -sn * dx + cs * dy, theta = p.phi - p0.phi }
+   end
+   return out
+end
+
+-- The clip frame rate of a set's actions, if they carry clips.
+local function clip_rate(aset)
+   for _, act in ipairs(aset and aset.actions or {}) do
+      local c = act.clip
+      if c then
+         local ok, r = pcall(function() return c.frame_rate end)
+         if ok and type(r) == "number" and r > 0 then return r end
+      end
+   end
    return nil
 end
 
@@ -158,6 +177,16 @@ function M.new(def)
    end
    if #pairings == 0 then fail("needs a model (fields 'model', 'models' or 'pairings')") end
 
+   -- frames come at the clip rate when the actions carry clips
+   if opts.fps == nil then
+      for _, p in ipairs(pairings) do
+         if type(p.model.actionsets) == "function" then
+            local sa, sb = p.model:actionsets()
+            opts.fps = opts.fps or clip_rate(sa) or clip_rate(sb)
+         end
+      end
+      if opts.fps and opts.fps > 1000 then opts.fps = nil end
+   end
    local c = core.scene_new(opts)
    local self = setmetatable({ _c = c, _sets = {}, _set_index = {}, _names = {}, _models = {},
                                name = def.name or "scene", _opts = opts }, Scene)

@@ -153,7 +153,10 @@ function C.model(kind, a, b, opts)
    local path = opts.cache and fmt("%s/%s.rvm", opts.cache, tag)
    if path and not opts.no_cache then
       local m = rivals.load(path)
-      if m and fits(m, a, b, grid, discount, kind, param) then return m, "loaded " .. path end
+      if m and fits(m, a, b, grid, discount, kind, param) then
+         m:bind(a, b) -- the sets with their clips, for root paths and BVH
+         return m, "loaded " .. path
+      end
    end
    local game = C.game(kind, a, b, { grid = grid, discount = discount, d = opts.d })
    local m = game:train{ tolerance = opts.tolerance or 1e-6 }
