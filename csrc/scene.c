@@ -763,7 +763,8 @@ static int substep(rv_scene *sc, double ta, double tb, double *t_over, rv_error 
     }
     if (sc->ncev > 1) qsort(sc->cev, (size_t)sc->ncev, sizeof *sc->cev, cmp_cev);
 
-    for (long e = 0; e < sc->ncev && *t_over < 0; e++) {
+    /* events at the very instant a team goes down still happen (a draw) */
+    for (long e = 0; e < sc->ncev && (*t_over < 0 || sc->cev[e].time <= *t_over); e++) {
         const cev *v = &sc->cev[e];
         if (v->kind == CEV_FIRE) {
             tbullet *tbl = &sc->tb[v->bullet];
@@ -805,7 +806,8 @@ static int substep(rv_scene *sc, double ta, double tb, double *t_over, rv_error 
                      err)))
                 return rc;
         }
-        if (v->kind != CEV_FIRE && !team_active(sc, sc->ch[v->who].team)) *t_over = v->time;
+        if (v->kind != CEV_FIRE && *t_over < 0 && !team_active(sc, sc->ch[v->who].team))
+            *t_over = v->time;
     }
     /* bullets that hit or flew their range leave the live list */
     long keep = 0;
