@@ -8,10 +8,12 @@
  * (the character's left), a file point p maps to (p.F, p.L, p.U) * scale, so
  * +x is forward, +y left and angles are counter-clockwise seen from above.
  * The heading of a frame is that of R_root * F projected on the ground (never
- * one Euler channel), unwrapped along the clip and smoothed by two passes of
- * a moving average one gait cycle long: the pelvis yaws +-5..15 degrees per
- * step, and a one-cycle average removes that wobble and its harmonics while
- * keeping the heading's trend.  The track's position is the root's own.
+ * one Euler channel), unwrapped along the clip and smoothed by a moving
+ * average one gait cycle long: the pelvis yaws +-5..15 degrees per step, and
+ * a one-cycle average removes that wobble and its harmonics exactly while
+ * keeping the heading's trend (a turn's start and end round off over half a
+ * cycle; a second pass would be more forgiving of a wrong cycle length but
+ * blur turns twice as much).  The track's position is the root's own.
  */
 #include "rv_clip_internal.h"
 
@@ -539,81 +541,92 @@ double rv_clip_loop_error(const rv_clip *c, rv_error *err)
 
 /* ------------------------------------------------------------ the track */
 
-/* Two passes of a centred moving average of half-width hw (shrinking at the
- * ends so that a linear trend is kept exactly). */
-static int smooth2(double *v, int n, int hw, rv_error *err)
+/* A centred moving average of half-width hw (shrinking at the ends so that a
+ * linear trend is kept exactly). */
+static int smooth_box(double *v, int n, int hw, rv_error *err)
 {
     if (hw < 1 || n < 3) return RV_OK;
     double *pre = malloc((size_t)(n + 1) * sizeof *pre);
     if (!pre) return rv_seterr(err, RV_ENOMEM, "out of memory");
-    for (int pass = 0; pass < 2; pass++) {
-        pre[0] = 0;
-        for (int i = 0; i < n; i++) pre[i + 1] = pre[i] + v[i];
-        for (int i = 0; i < n; i++) {
-            int h = hw;
-            if (h > i) h = i;
-            if (h > n - 1 - i) h = n - 1 - i;
-            v[i] = (pre[i + h + 1] - pre[i - h]) / (2 * h + 1);
-        }
+    pre[0] = 0;
+    for (int i = 0; i < n; i++) pre[i + 1] = pre[i] + v[i];
+    for (int i = 0; i < n; i++) {
+        int h = hw;
+        if (h > i) h = i;
+        if (h > n - 1 - i) h = n - 1 - i;
+        v[i] = (pre[i + h + 1] - pre[i - h]) / (2 * h + 1);
     }
     free(pre);
     return RV_OK;
 }
 
-/* The gait cycle in seconds: the lag in [0.5, 2.5] s at which poses repeat
- * best (in the raw root frames), or 1 s if nothing repeats clearly. */
+/* The gait cycle in seconds, from the pelvis's own yaw: its rate of turn,
+ * less the slow trend of a turn (a 1.25 s moving average), repeats once per
+ * cycle (a step later the yaw is mirrored, so not per step).  The period is
+ * the first peak of the rate's normalized autocorrelation over lags in
+ * [0.5, 2.5] s that comes close to the highest; 1 s when nothing repeats. */
 static double gait_period(const rv_clip *c, rv_error *err, int *rc)
 {
-    double h = c->frame_time;
-    int step = (int)nearbyint(1.0 / (60.0 * h));
-    if (step < 1) step = 1;
-    int lmin = (int)ceil(0.5 / h), lmax = (int)floor(2.5 / h);
+    double h = c->frame_time, F[3], L[3], U[3], prev = 0;
+    int n = c->nframes, lmin = (int)ceil(0.5 / h), lmax = (int)floor(2.5 / h);
     *rc = RV_OK;
-    if (c->nframes < lmin + 2) return 1.0;
-    if (lmax > c->nframes - 2) lmax = c->nframes - 2;
-    double *P = all_points(c, 0, c->nframes - 1, 1, err);
-    if (!P) {
-        *rc = RV_ENOMEM;
-        return 1.0;
-    }
-    int nl = (lmax - lmin) / step + 1, per = c->nnodes * 3;
-    double *e = malloc((size_t)nl * sizeof *e);
-    if (!e) {
-        free(P);
+    if (n < 2 * lmin + 2) return 1.0;
+    if (lmax > n / 2) lmax = n / 2; /* at least half the clip overlaps */
+    rv_clip_axes(&c->opts, F, L, U);
+    double *d = malloc(2 * (size_t)n * sizeof *d), *tr = d + n;
+    if (!d) {
         *rc = rv_seterr(err, RV_ENOMEM, "out of memory");
         return 1.0;
     }
-    double sum = 0;
-    for (int q = 0; q < nl; q++) {
-        int lag = lmin + q * step;
-        double s = 0;
-        int cnt = 0;
-        for (int t = 0; t + lag < c->nframes; t += step) {
-            const double *a = P + (size_t)t * (size_t)per, *b = P + (size_t)(t + lag) * (size_t)per;
-            for (int i = 0; i < per; i++) s += (a[i] - b[i]) * (a[i] - b[i]);
-            cnt++;
-        }
-        e[q] = cnt ? s / cnt : INFINITY;
-        sum += e[q];
+    for (int f = 0; f < n; f++) {
+        double p[3];
+        rv_m3 R;
+        rv_clip_root_world(c, c->data + (size_t)f * (size_t)c->nchan, p, &R);
+        double a = rv_heading_of(&R, F, L, prev);
+        if (f > 0) a = prev + rv_wrap_pi(a - prev);
+        tr[f] = prev = a;
     }
-    double best = INFINITY;
-    for (int q = 0; q < nl; q++)
-        if (e[q] < best) best = e[q];
-    double period = 1.0;
-    if (best < 0.5 * sum / nl) {
-        /* the shortest lag at a local minimum close to the best: the cycle,
-         * not a multiple of it */
-        for (int q = 0; q < nl; q++) {
-            int lm = (q == 0 || e[q] <= e[q - 1]) && (q == nl - 1 || e[q] <= e[q + 1]);
-            if (lm && e[q] <= 1.15 * best) {
-                period = (lmin + q * step) * h;
+    int k = (int)nearbyint(0.05 / h);
+    if (k < 1) k = 1;
+    for (int f = 0; f < n; f++) d[f] = tr[f + k < n ? f + k : n - 1] - tr[f - k >= 0 ? f - k : 0];
+    memcpy(tr, d, (size_t)n * sizeof *tr);
+    *rc = smooth_box(tr, n, (int)nearbyint(0.625 / h), err);
+    for (int f = 0; f < n; f++) d[f] -= tr[f];
+    double best = -1, period = 1.0;
+    int nl = lmax - lmin + 1, step = (int)nearbyint(1.0 / (120.0 * h));
+    if (step < 1) step = 1;
+    double *r = malloc((size_t)(nl > 0 ? nl : 1) * sizeof *r);
+    if (!r || *rc) {
+        free(d), free(r);
+        if (!*rc) *rc = rv_seterr(err, RV_ENOMEM, "out of memory");
+        return 1.0;
+    }
+    for (int q = 0; q < nl; q++) {
+        int lag = lmin + q;
+        double sab = 0, saa = 0, sbb = 0;
+        for (int t = 0; t + lag < n; t += step) {
+            double a = d[t], b = d[t + lag];
+            sab += a * b, saa += a * a, sbb += b * b;
+        }
+        r[q] = saa > 0 && sbb > 0 ? sab / sqrt(saa * sbb) : 0;
+        if (r[q] > best) best = r[q];
+    }
+    if (best > 0.1)
+        for (int q = 1; q + 1 < nl; q++)
+            if (r[q] >= r[q - 1] && r[q] >= r[q + 1] && r[q] >= 0.85 * best) {
+                period = (lmin + q) * h;
                 break;
             }
-        }
-    }
-    free(e);
-    free(P);
+    free(r);
+    free(d);
     return period;
+}
+
+double rv_clip_gait_period(const rv_clip *c, rv_error *err)
+{
+    int rc;
+    double p = gait_period(c, err, &rc);
+    return rc ? -1 : p;
 }
 
 int rv_clip_compute_track(rv_clip *c, rv_error *err)
@@ -640,7 +653,7 @@ int rv_clip_compute_track(rv_clip *c, rv_error *err)
     /* the heading only: smoothing the position too would move the track off
      * the root by the sideways sway, differently at a window's two ends,
      * and make loops match worse */
-    if (!rc && w > 0) rc = smooth2(v + 2 * (size_t)n, n, hw, err);
+    if (!rc && w > 0) rc = smooth_box(v + 2 * (size_t)n, n, hw, err);
     for (int f = 0; f < n; f++) {
         c->track[f].x = v[f];
         c->track[f].y = v[n + f];

@@ -419,6 +419,15 @@ static int m_pose_distance(lua_State *L)
     return 1;
 }
 
+static int m_gait_period(lua_State *L)
+{
+    rv_error err;
+    double p = rv_clip_gait_period(check_clip(L, 1), &err);
+    if (p < 0) return rvl_raise(L, "rivals.clip: gait_period", &err);
+    lua_pushnumber(L, p);
+    return 1;
+}
+
 static int m_loop_error(lua_State *L)
 {
     rv_error err;
@@ -609,6 +618,7 @@ static const luaL_Reg methods[] = {
     {"positions", m_positions},
     {"pose_distance", m_pose_distance},
     {"loop_error", m_loop_error},
+    {"gait_period", m_gait_period},
     {"cut", m_cut},
     {"retime", m_retime},
     {"resample", m_resample},

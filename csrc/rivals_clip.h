@@ -74,6 +74,10 @@ const rv_clip_opts *rv_clip_options(const rv_clip *c);
  * projection, heading of R_root * forward) at frame f. */
 rv_pose rv_clip_ground(const rv_clip *c, int f);
 rv_pose rv_clip_root_raw(const rv_clip *c, int f);
+/* The gait cycle in seconds that the heading is smoothed over: the lag in
+ * [0.5, 2.5] s at which poses repeat best, 1 if nothing repeats clearly
+ * (-1 with err set on failure). */
+double rv_clip_gait_period(const rv_clip *c, rv_error *err);
 /* The segment's displacement: the last frame's ground pose in the first's. */
 rv_move rv_clip_deltas(const rv_clip *c);
 
