@@ -319,15 +319,19 @@ function M.base_segment(def)
       end
       local seg = take:cut(first, last)
       take:close()
-      return seg, { source = fmt("%s frames %d..%d", def.capture, first, last), procedural = false,
+      return seg, { source = fmt("%s frames %d..%d (%.3f s)", def.capture, first, last, seg.duration),
+                    procedural = false,
                     file = path, first = first, last = last, loop_error = seg:loop_error() }
    end
    local p = {}
    for k, v in pairs(def.procedural or {}) do p[k] = v end
    p.duration = duration
    local seg = M.procedural(p)
-   local why = def.capture and (M.mocap_dir(def.mocap) and "not in the mocap folder" or "no mocap folder")
-               or "no capture named"
+   local dir = M.mocap_dir(def.mocap)
+   local why = not def.capture and "no capture named"
+               or not dir and "no mocap folder: set RIVALS_MOCAP"
+               or not exists(dir) and fmt("no mocap folder %s", dir)
+               or fmt("not in %s", dir)
    local source = fmt("procedural %s at %.2f m/s (%s: %s)", p.style or "walk", p.speed or 1.2,
                       def.capture or "-", why)
    if not def.quiet then io.stderr:write("rivals.clip: ", source, "\n") end
