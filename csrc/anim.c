@@ -44,7 +44,7 @@ static int check(const rv_anim_segment *seg, int n, const rv_anim_opts *o, rv_er
             return rv_seterr(err, RV_EINVAL,
                              "animation: segment %d's skeleton differs from segment 1's: %s", i + 1,
                              why);
-        if (fabs(c->frame_time - c0->frame_time) > 1e-9 * c0->frame_time)
+        if (fabs(c->frame_time - c0->frame_time) > 1e-4 * c0->frame_time) /* 0.01 %: unseen */
             return rv_seterr(err, RV_EINVAL,
                              "animation: segment %d plays at %g fps, segment 1 at %g fps "
                              "(resample it first)",

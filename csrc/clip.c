@@ -783,7 +783,9 @@ rv_clip *rv_clip_retime(const rv_clip *c, double duration, rv_error *err)
     }
     int m = (int)nearbyint(duration / c->frame_time) + 1;
     if (m < 2) m = 2;
-    return stretch(c, m, c->frame_time, err);
+    /* the frame time moves by a hair (1/120 s for CMU's .0083333) so that the
+     * duration is exactly the one asked for */
+    return stretch(c, m, duration / (m - 1), err);
 }
 
 rv_clip *rv_clip_resample(const rv_clip *c, double frame_time, rv_error *err)

@@ -94,8 +94,10 @@ double rv_clip_loop_error(const rv_clip *c, rv_error *err);
 
 /* Frames first..last (inclusive) as a new clip, ground track included. */
 rv_clip *rv_clip_cut(const rv_clip *c, int first, int last, rv_error *err);
-/* The clip played over a new duration (seconds) at the same frame rate:
- * positions interpolated linearly, rotations by quaternion slerp. */
+/* The clip played over a new duration (seconds) at about the same frame
+ * rate (the frame time adjusted by at most half a frame over the clip so that
+ * the duration is exact): positions interpolated linearly, rotations by
+ * quaternion slerp, the first and last frames kept. */
 rv_clip *rv_clip_retime(const rv_clip *c, double duration, rv_error *err);
 /* The clip resampled to another frame time, same duration. */
 rv_clip *rv_clip_resample(const rv_clip *c, double frame_time, rv_error *err);
@@ -151,7 +153,8 @@ rv_clip *rv_clip_synth(const rv_synth_opts *o, rv_error *err);
  * `blend` seconds: the root stays on the placed track and the joint rotations
  * (and the root's offset from the track) ease from the previous segment's
  * last pose into the new segment's motion, as quaternions.  All segments need
- * the same hierarchy and frame rate; the output uses the first's skeleton. */
+ * the same hierarchy and frame rate (within 0.01 %); the output uses the
+ * first's skeleton and frame rate. */
 typedef struct rv_anim_segment {
     const rv_clip *clip;
     rv_pose start;
