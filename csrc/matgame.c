@@ -25,17 +25,17 @@ static size_t layout(rv_mg *mg, char *base, int n, int m, int k, int fast, int *
     size_t nm = un * um, tab = (un + 1) * (um + 1);
     mg->Rs = carve(base, &off, nm, sizeof(double), ok);
     mg->colv = carve(base, &off, um, sizeof(double), ok);
+    mg->N = carve(base, &off, (uk + 1) * (uk + 1), sizeof(double), ok);
+    mg->t1 = carve(base, &off, uk + 1, sizeof(double), ok);
+    mg->t2 = carve(base, &off, uk + 1, sizeof(double), ok);
+    mg->t3 = carve(base, &off, uk + 1, sizeof(double), ok);
+    mg->perm = carve(base, &off, uk + 1, sizeof(int), ok);
+    mg->I = carve(base, &off, uk, sizeof(int), ok);
+    mg->J = carve(base, &off, uk, sizeof(int), ok);
     if (fast) {
         mg->T = carve(base, &off, tab, sizeof(double), ok);
-        mg->N = carve(base, &off, (uk + 1) * (uk + 1), sizeof(double), ok);
-        mg->t1 = carve(base, &off, uk + 1, sizeof(double), ok);
-        mg->t2 = carve(base, &off, uk + 1, sizeof(double), ok);
-        mg->t3 = carve(base, &off, uk + 1, sizeof(double), ok);
         mg->basis = carve(base, &off, un, sizeof(int), ok);
         mg->nonb = carve(base, &off, um, sizeof(int), ok);
-        mg->perm = carve(base, &off, uk + 1, sizeof(int), ok);
-        mg->I = carve(base, &off, uk, sizeof(int), ok);
-        mg->J = carve(base, &off, uk, sizeof(int), ok);
     }
     return off;
 }
@@ -156,8 +156,7 @@ int rv_mg_solve(rv_mg *mg, const double *R, int n, int m, double *value, double 
     if (mg->kind == RV_SOLVER_FAST)
         rc = rv_mg_fast_solve(mg, n, m, &v, x, y, hint, err);
     else {
-        rc = rv_glpk_solve(mg->glpk, mg->Rs, n, m, RV_MG_GAP_TOL * mg->maxabs, &v, x, y, mg->colv,
-                           &mg->stats, err);
+        rc = rv_glpk_solve(mg, n, m, &v, x, y, err);
         if (rc == RV_OK && hint) {
             hint->rows = hint->cols = 0;
             if (n <= 64 && m <= 64) {
@@ -194,6 +193,110 @@ int rv_mg_verify(const double *A, int n, int m, const double *x, const double *y
     }
     *v = 0.5 * (lo + hi);
     return hi - lo <= tol; /* false for nan */
+}
+
+#define EPS_LU 1e-14 /* smallest LU pivot of the equalizing system */
+#define NEG_TOL 1e-9 /* a probability below -NEG_TOL rejects the support */
+
+/* In-place LU with partial pivoting of the k1 x k1 row-major matrix N;
+ * row r of the factors is row perm[r] of N.  0 if (nearly) singular. */
+static int lu_factor(double *N, int k1, int *perm)
+{
+    for (int r = 0; r < k1; r++) perm[r] = r;
+    for (int c = 0; c < k1; c++) {
+        int p = c;
+        double best = fabs(N[c * k1 + c]);
+        for (int r = c + 1; r < k1; r++) {
+            double a = fabs(N[r * k1 + c]);
+            if (a > best) best = a, p = r;
+        }
+        if (!(best > EPS_LU)) return 0;
+        if (p != c) {
+            for (int j = 0; j < k1; j++) {
+                double t = N[c * k1 + j];
+                N[c * k1 + j] = N[p * k1 + j];
+                N[p * k1 + j] = t;
+            }
+            int t = perm[c];
+            perm[c] = perm[p];
+            perm[p] = t;
+        }
+        double inv = 1.0 / N[c * k1 + c];
+        for (int r = c + 1; r < k1; r++) {
+            double f = N[r * k1 + c] * inv;
+            N[r * k1 + c] = f;
+            if (f == 0) continue;
+            for (int j = c + 1; j < k1; j++) N[r * k1 + j] -= f * N[c * k1 + j];
+        }
+    }
+    return 1;
+}
+
+/* z = N^-1 e_last. */
+static void lu_solve_last(const double *N, int k1, const int *perm, double *z)
+{
+    for (int r = 0; r < k1; r++) {
+        double s = perm[r] == k1 - 1 ? 1.0 : 0.0;
+        for (int j = 0; j < r; j++) s -= N[r * k1 + j] * z[j];
+        z[r] = s;
+    }
+    for (int r = k1 - 1; r >= 0; r--) {
+        double s = z[r];
+        for (int j = r + 1; j < k1; j++) s -= N[r * k1 + j] * z[j];
+        z[r] = s / N[r * k1 + r];
+    }
+}
+
+/* w = N^-T (-e_last), with P N = L U, so N^T = U^T L^T P; t is scratch. */
+static void lu_solve_last_t(const double *N, int k1, const int *perm, double *t, double *w)
+{
+    for (int r = 0; r < k1; r++) {
+        double s = r == k1 - 1 ? -1.0 : 0.0;
+        for (int j = 0; j < r; j++) s -= N[j * k1 + r] * t[j];
+        t[r] = s / N[r * k1 + r];
+    }
+    for (int r = k1 - 1; r >= 0; r--) {
+        double s = t[r];
+        for (int j = r + 1; j < k1; j++) s -= N[j * k1 + r] * t[j];
+        t[r] = s;
+    }
+    for (int r = 0; r < k1; r++) w[perm[r]] = t[r];
+}
+
+int rv_mg_solve_support(rv_mg *mg, int n, int m, const int *I, const int *J, int k, double *v,
+                        double *x, double *y)
+{
+    const double *A = mg->Rs;
+    double *N = mg->N, *z = mg->t1, *w = mg->t2;
+    int k1 = k + 1;
+    for (int a = 0; a < k; a++) {
+        const double *row = A + (size_t)I[a] * (size_t)m;
+        for (int b = 0; b < k; b++) N[a * k1 + b] = row[J[b]];
+        N[a * k1 + k] = -1;
+    }
+    for (int b = 0; b < k; b++) N[k * k1 + b] = 1;
+    N[k * k1 + k] = 0;
+    if (!lu_factor(N, k1, mg->perm)) return 0;
+    lu_solve_last(N, k1, mg->perm, z);
+    double sy = 0;
+    for (int b = 0; b < k; b++) {
+        if (!(z[b] >= -NEG_TOL)) return 0; /* also rejects nan */
+        if (z[b] < 0) z[b] = 0;
+        sy += z[b];
+    }
+    lu_solve_last_t(N, k1, mg->perm, mg->t3, w);
+    double sx = 0;
+    for (int a = 0; a < k; a++) {
+        if (!(w[a] >= -NEG_TOL)) return 0;
+        if (w[a] < 0) w[a] = 0;
+        sx += w[a];
+    }
+    if (!(sx > 0 && sy > 0)) return 0;
+    for (int i = 0; i < n; i++) x[i] = 0;
+    for (int j = 0; j < m; j++) y[j] = 0;
+    for (int a = 0; a < k; a++) x[I[a]] = w[a] / sx;
+    for (int b = 0; b < k; b++) y[J[b]] = z[b] / sy;
+    return rv_mg_verify(A, n, m, x, y, mg->colv, RV_MG_GAP_TOL * mg->maxabs, v);
 }
 
 int rv_solve_matrix(rv_solver kind, const double *R, int n, int m, double *value, double *x,

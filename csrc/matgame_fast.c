@@ -9,8 +9,9 @@
  * max 1'u s.t. A u <= 1, u >= 0 with A = 1 + (R - min R) / (max R - min R):
  * the column strategy is u / sum(u), the row strategy the duals read off the
  * objective row.  Dantzig pricing, Bland's rule after a degenerate pivot, an
- * iteration cap.  The final basis pairs the rows whose slack is nonbasic
- * with the basic columns, always a square support: the strategies are
+ * iteration cap; pivots tiny next to their column's largest are skipped, and
+ * taken in a second pass if the first one's answer fails the check.  The final basis pairs the rows
+ * whose slack is nonbasic with the basic columns, always a square support: the strategies are
  * recomputed on it from the original entries (polish), which makes a cold
  * solve and a warm solve from the same support give the same bits.  Every
  * answer passes rv_mg_verify; if none does, GLPK solves the game.
@@ -23,13 +24,12 @@
 #include <limits.h>
 #include <math.h>
 
-#define EPS_D 1e-12   /* reduced cost below -EPS_D: the column may enter */
-#define EPS_P 1e-12   /* smallest pivot element */
-#define EPS_PREL 1e-9 /* smallest pivot relative to the column's largest */
-#define EPS_R 1e-13   /* ratios this close are ties */
-#define EPS_B 1e-13   /* a basic value this small makes the pivot degenerate */
-#define EPS_LU 1e-14  /* smallest LU pivot of the equalizing system */
-#define NEG_TOL 1e-9  /* a probability below -NEG_TOL rejects the support */
+#define EPS_D 1e-12     /* reduced cost below -EPS_D: the column may enter */
+#define EPS_P 1e-12     /* smallest pivot element */
+#define EPS_PREL 1e-9   /* smallest pivot relative to the column's largest */
+#define EPS_PREL2 1e-12 /* the same, second pass */
+#define EPS_R 1e-13     /* ratios this close are ties */
+#define EPS_B 1e-13     /* a basic value this small makes the pivot degenerate */
 
 static int popcount64(uint64_t v)
 {
@@ -57,110 +57,6 @@ static void set_hint(rv_mg_hint *hint, int n, int m, uint64_t rows, uint64_t col
     hint->cols = cols;
 }
 
-/* In-place LU with partial pivoting of the k1 x k1 row-major matrix N;
- * row r of the factors is row perm[r] of N.  0 if (nearly) singular. */
-static int lu_factor(double *N, int k1, int *perm)
-{
-    for (int r = 0; r < k1; r++) perm[r] = r;
-    for (int c = 0; c < k1; c++) {
-        int p = c;
-        double best = fabs(N[c * k1 + c]);
-        for (int r = c + 1; r < k1; r++) {
-            double a = fabs(N[r * k1 + c]);
-            if (a > best) best = a, p = r;
-        }
-        if (!(best > EPS_LU)) return 0;
-        if (p != c) {
-            for (int j = 0; j < k1; j++) {
-                double t = N[c * k1 + j];
-                N[c * k1 + j] = N[p * k1 + j];
-                N[p * k1 + j] = t;
-            }
-            int t = perm[c];
-            perm[c] = perm[p];
-            perm[p] = t;
-        }
-        double inv = 1.0 / N[c * k1 + c];
-        for (int r = c + 1; r < k1; r++) {
-            double f = N[r * k1 + c] * inv;
-            N[r * k1 + c] = f;
-            if (f == 0) continue;
-            for (int j = c + 1; j < k1; j++) N[r * k1 + j] -= f * N[c * k1 + j];
-        }
-    }
-    return 1;
-}
-
-/* z = N^-1 e_last. */
-static void lu_solve_last(const double *N, int k1, const int *perm, double *z)
-{
-    for (int r = 0; r < k1; r++) {
-        double s = perm[r] == k1 - 1 ? 1.0 : 0.0;
-        for (int j = 0; j < r; j++) s -= N[r * k1 + j] * z[j];
-        z[r] = s;
-    }
-    for (int r = k1 - 1; r >= 0; r--) {
-        double s = z[r];
-        for (int j = r + 1; j < k1; j++) s -= N[r * k1 + j] * z[j];
-        z[r] = s / N[r * k1 + r];
-    }
-}
-
-/* w = N^-T (-e_last), with P N = L U, so N^T = U^T L^T P; t is scratch. */
-static void lu_solve_last_t(const double *N, int k1, const int *perm, double *t, double *w)
-{
-    for (int r = 0; r < k1; r++) {
-        double s = r == k1 - 1 ? -1.0 : 0.0;
-        for (int j = 0; j < r; j++) s -= N[j * k1 + r] * t[j];
-        t[r] = s / N[r * k1 + r];
-    }
-    for (int r = k1 - 1; r >= 0; r--) {
-        double s = t[r];
-        for (int j = r + 1; j < k1; j++) s -= N[j * k1 + r] * t[j];
-        t[r] = s;
-    }
-    for (int r = 0; r < k1; r++) w[perm[r]] = t[r];
-}
-
-/* Strategies equalizing the square support I x J (sorted, k each):
- * R_IJ y_J = v 1, 1'y_J = 1 and R_IJ' x_I = v 1, 1'x_I = 1.  Writes x, y and
- * *v and returns 1 if they pass the optimality check. */
-static int solve_support(rv_mg *mg, int n, int m, const int *I, const int *J, int k, double *v,
-                         double *x, double *y)
-{
-    const double *A = mg->Rs;
-    double *N = mg->N, *z = mg->t1, *w = mg->t2;
-    int k1 = k + 1;
-    for (int a = 0; a < k; a++) {
-        const double *row = A + (size_t)I[a] * (size_t)m;
-        for (int b = 0; b < k; b++) N[a * k1 + b] = row[J[b]];
-        N[a * k1 + k] = -1;
-    }
-    for (int b = 0; b < k; b++) N[k * k1 + b] = 1;
-    N[k * k1 + k] = 0;
-    if (!lu_factor(N, k1, mg->perm)) return 0;
-    lu_solve_last(N, k1, mg->perm, z);
-    double sy = 0;
-    for (int b = 0; b < k; b++) {
-        if (!(z[b] >= -NEG_TOL)) return 0; /* also rejects nan */
-        if (z[b] < 0) z[b] = 0;
-        sy += z[b];
-    }
-    lu_solve_last_t(N, k1, mg->perm, mg->t3, w);
-    double sx = 0;
-    for (int a = 0; a < k; a++) {
-        if (!(w[a] >= -NEG_TOL)) return 0;
-        if (w[a] < 0) w[a] = 0;
-        sx += w[a];
-    }
-    if (!(sx > 0 && sy > 0)) return 0;
-    for (int i = 0; i < n; i++) x[i] = 0;
-    for (int j = 0; j < m; j++) y[j] = 0;
-    for (int a = 0; a < k; a++) x[I[a]] = w[a] / sx;
-    for (int b = 0; b < k; b++) y[J[b]] = z[b] / sy;
-    return rv_mg_verify(A, n, m, x, y, mg->colv, RV_MG_GAP_TOL * mg->maxabs, v);
-}
-
 /* One Tucker pivot on (r, c) of the rows x ms tableau: the basic variable of
  * row r and the nonbasic one of column c trade places. */
 static void pivot(double *T, int rows, int ms, int r, int c)
@@ -184,7 +80,7 @@ static void pivot(double *T, int rows, int ms, int r, int c)
 }
 
 /* Runs the simplex on the shifted game; 1 at an optimum, 0 on trouble. */
-static int simplex(rv_mg *mg, int n, int m)
+static int simplex(rv_mg *mg, int n, int m, double prel)
 {
     const double *A = mg->Rs;
     size_t nm = (size_t)n * (size_t)m;
@@ -229,7 +125,7 @@ static int simplex(rv_mg *mg, int n, int m)
             double p = T[(size_t)i * (size_t)ms + (size_t)c];
             pmax = p > pmax ? p : pmax;
         }
-        double thr = EPS_PREL * pmax > EPS_P ? EPS_PREL * pmax : EPS_P;
+        double thr = prel * pmax > EPS_P ? prel * pmax : EPS_P;
         int r = -1;
         double bq = 0, bp = 0;
         for (int i = 0; i < n; i++) {
@@ -332,15 +228,18 @@ int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, r
                 if (rows >> i & 1) mg->I[a++] = i;
             for (int j = 0; j < m; j++)
                 if (cols >> j & 1) mg->J[b++] = j;
-            if (solve_support(mg, n, m, mg->I, mg->J, k, v, x, y)) {
+            if (rv_mg_solve_support(mg, n, m, mg->I, mg->J, k, v, x, y)) {
                 mg->stats.support++;
                 return RV_OK;
             }
         }
     }
 
-    /* (3) simplex, then polish on the final basis's support */
-    if (simplex(mg, n, m)) {
+    /* (3) simplex, then polish on the final basis's support.  Skipping tiny
+     * pivots keeps the tableau accurate, but in games whose entries nearly
+     * tie the tiny ones can be real: a second pass takes them. */
+    for (int pass = 0; pass < 2; pass++) {
+        if (!simplex(mg, n, m, pass ? EPS_PREL2 : EPS_PREL)) continue;
         int k = 0, kb = 0, *I = mg->I, *J = mg->J;
         for (int r = 0; r < n; r++)
             if (mg->basis[r] < m) kb++;
@@ -355,7 +254,8 @@ int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, r
             sort_ints(J, kb);
             if (n <= 64 && m <= 64) rows = mask_of(I, k), cols = mask_of(J, kb);
         }
-        if ((k == kb && k >= 1 && k <= mg->kmax && solve_support(mg, n, m, I, J, k, v, x, y)) ||
+        if ((k == kb && k >= 1 && k <= mg->kmax &&
+             rv_mg_solve_support(mg, n, m, I, J, k, v, x, y)) ||
             tableau_solution(mg, n, m, v, x, y)) {
             mg->stats.simplex++;
             set_hint(hint, n, m, rows, cols);
@@ -364,8 +264,7 @@ int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, r
     }
 
     /* numerical trouble or the iteration cap: GLPK settles it */
-    int rc = rv_glpk_solve(mg->glpk, A, n, m, RV_MG_GAP_TOL * mg->maxabs, v, x, y, mg->colv,
-                           &mg->stats, err);
+    int rc = rv_glpk_solve(mg, n, m, v, x, y, err);
     if (rc != RV_OK) return rc;
     uint64_t rows = 0, cols = 0;
     if (n <= 64 && m <= 64) {

@@ -3,7 +3,15 @@
  * primal gives the row strategy and whose row duals give the column one:
  *
  *     max v  s.t.  v - sum_i x_i A_ij <= 0  (j = 1..m),  sum_i x_i = 1,
- *                  x >= 0, v free;            y_j = dual of row j.
+ *                  x >= 0, v free;            y_j = dual of row j,
+ *
+ * with A the game mapped affinely onto [0, 1].  The answer is checked on the
+ * game itself (rv_mg_verify); if it fails, the strategies are recomputed on
+ * GLPK's final basis (GLPK's tolerances, 1e-7, can leave the numbers off
+ * while the basis is right), then the LP is solved again with tight
+ * tolerances, then with GLPK's rational simplex.  (glp_exact is exact for
+ * the fractions it reads the doubles as, within 1e-9 relative, not for the
+ * doubles themselves, so its answer gets the same check and polish.)
  *
  * GLPK must never abort the host: every input is validated before it gets
  * here (finite, scaled into [-1, 1]), and each call runs under a guard that
@@ -111,10 +119,10 @@ static int on_term(void *info, const char *s)
 }
 
 typedef struct job {
-    const double *A;
+    rv_mg *mg;
     int n, m;
-    double tol, v;
-    double *x, *y, *colv;
+    double v;
+    double *x, *y;
     int rc, exact;
     rv_error *err;
 } job;
@@ -144,8 +152,19 @@ static int guarded(rv_glpk *g, guarded_fn fn, job *jb)
     return 1;
 }
 
-static void build(rv_glpk *g, const double *A, int n, int m)
+/* Loads the game mapped affinely onto [0, 1]: the strategies are the same,
+ * and GLPK's absolute tolerances then mean the same for every game (a game
+ * such as 1e6 + {-1, 0, 1} made it cycle without the shift).  integral:
+ * onto the integers 0..2^52 instead, which glp_exact reads exactly. */
+static void build(rv_glpk *g, const double *A, int n, int m, int integral)
 {
+    size_t nm = (size_t)n * (size_t)m;
+    double lo = A[0], hi = A[0];
+    for (size_t k = 1; k < nm; k++) {
+        lo = A[k] < lo ? A[k] : lo;
+        hi = A[k] > hi ? A[k] : hi;
+    }
+    double inv = hi > lo ? 1.0 / (hi - lo) : 0;
     if (!g->P) g->P = glp_create_prob(), g->rows = g->cols = 0;
     glp_prob *P = g->P;
     int *ind = g->ind;
@@ -168,7 +187,8 @@ static void build(rv_glpk *g, const double *A, int n, int m)
     for (int j = 0; j < m; j++) {
         int len = 0;
         for (int i = 0; i < n; i++) {
-            double a = A[(size_t)i * (size_t)m + (size_t)j];
+            double a = (A[(size_t)i * (size_t)m + (size_t)j] - lo) * inv;
+            if (integral) a = nearbyint(a * 0x1p52);
             if (a != 0) ind[++len] = i + 1, val[len] = -a;
         }
         ind[++len] = n + 1, val[len] = 1;
@@ -179,42 +199,69 @@ static void build(rv_glpk *g, const double *A, int n, int m)
 /* Reads and checks the current solution: 1 if it passes. */
 static int extract(rv_glpk *g, job *jb)
 {
+    rv_mg *mg = jb->mg;
+    int n = jb->n, m = jb->m;
     double sx = 0, sy = 0;
-    for (int i = 0; i < jb->n; i++) {
+    for (int i = 0; i < n; i++) {
         double a = glp_get_col_prim(g->P, i + 1);
         jb->x[i] = a > 0 ? a : 0;
         sx += jb->x[i];
     }
-    for (int j = 0; j < jb->m; j++) {
+    for (int j = 0; j < m; j++) {
         double a = glp_get_row_dual(g->P, j + 1);
         jb->y[j] = a > 0 ? a : 0;
         sy += jb->y[j];
     }
-    if (!(sx > 0 && sy > 0)) return 0;
-    for (int i = 0; i < jb->n; i++) jb->x[i] /= sx;
-    for (int j = 0; j < jb->m; j++) jb->y[j] /= sy;
-    return rv_mg_verify(jb->A, jb->n, jb->m, jb->x, jb->y, jb->colv, jb->tol, &jb->v);
+    if (sx > 0 && sy > 0) {
+        for (int i = 0; i < n; i++) jb->x[i] /= sx;
+        for (int j = 0; j < m; j++) jb->y[j] /= sy;
+        if (rv_mg_verify(mg->Rs, n, m, jb->x, jb->y, mg->colv, RV_MG_GAP_TOL * mg->maxabs, &jb->v))
+            return 1;
+    }
+    /* GLPK's basis may be right and its numbers off by its tolerances:
+     * recompute the strategies on the basis (basic x_i, tight rows j) */
+    int k = 0, kb = 0;
+    for (int i = 0; i < n; i++)
+        if (glp_get_col_stat(g->P, i + 1) == GLP_BS) k++;
+    for (int j = 0; j < m; j++)
+        if (glp_get_row_stat(g->P, j + 1) != GLP_BS) kb++;
+    if (k != kb || k < 1 || k > mg->kmax) return 0;
+    k = kb = 0;
+    for (int i = 0; i < n; i++)
+        if (glp_get_col_stat(g->P, i + 1) == GLP_BS) mg->I[k++] = i;
+    for (int j = 0; j < m; j++)
+        if (glp_get_row_stat(g->P, j + 1) != GLP_BS) mg->J[kb++] = j;
+    return rv_mg_solve_support(mg, n, m, mg->I, mg->J, k, &jb->v, jb->x, jb->y);
+}
+
+static int bad_basis(int r)
+{
+    return r == GLP_EBADB || r == GLP_ESING || r == GLP_ECOND;
 }
 
 static void solve_lp(rv_glpk *g, job *jb)
 {
-    build(g, jb->A, jb->n, jb->m);
+    build(g, jb->mg->Rs, jb->n, jb->m, 0);
     glp_std_basis(g->P); /* the same start every time: results never depend on history */
     glp_smcp parm;
     glp_init_smcp(&parm);
     parm.msg_lev = GLP_MSG_OFF;
     parm.presolve = GLP_OFF;
+    parm.it_lim = 1000 + 20 * (jb->n + jb->m); /* never hang on cycling */
     int r = glp_simplex(g->P, &parm);
     if (r == 0 && glp_get_status(g->P) == GLP_OPT && extract(g, jb)) return;
     /* the default tolerances (1e-7) let a slightly wrong basis pass */
     parm.tol_bnd = 1e-12;
     parm.tol_dj = 1e-12;
-    if (r != 0) glp_std_basis(g->P);
+    if (bad_basis(r)) glp_std_basis(g->P);
     r = glp_simplex(g->P, &parm);
     if (r == 0 && glp_get_status(g->P) == GLP_OPT && extract(g, jb)) return;
-    /* rational arithmetic from the current basis: exact for these doubles */
-    if (r != 0) glp_std_basis(g->P);
+    /* rational arithmetic from the current basis, on integer data (the game
+     * rounded to 2^-52 of its range), which glp_exact takes as it is */
+    if (bad_basis(r)) glp_std_basis(g->P);
+    build(g, jb->mg->Rs, jb->n, jb->m, 1);
     jb->exact = 1;
+    parm.it_lim = 100000;
     r = glp_exact(g->P, &parm);
     if (r == 0 && glp_get_status(g->P) == GLP_OPT && extract(g, jb)) return;
     jb->rc = rv_seterr(jb->err, RV_ESOLVER,
@@ -265,16 +312,16 @@ static void leave(rv_glpk *g)
     release_env(g);
 }
 
-int rv_glpk_solve(rv_glpk *g, const double *A, int n, int m, double tol, double *v, double *x,
-                  double *y, double *colv, rv_mg_stats *stats, rv_error *err)
+int rv_glpk_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, rv_error *err)
 {
+    rv_glpk *g = mg->glpk;
     int rc = check_thread(g, err);
     if (rc != RV_OK) return rc;
     if ((rc = enter(g, err)) != RV_OK) return rc;
-    job jb = {A, n, m, tol, 0, x, y, colv, RV_OK, 0, err};
-    stats->glpk++;
+    job jb = {mg, n, m, 0, x, y, RV_OK, 0, err};
+    mg->stats.glpk++;
     int ok = guarded(g, solve_lp, &jb);
-    if (jb.exact) stats->exact++;
+    if (jb.exact) mg->stats.exact++;
     leave(g);
     if (!ok) return guard_failed(g, err);
     if (jb.rc == RV_OK) *v = jb.v;
@@ -295,7 +342,7 @@ int rv_mg_provoke_glpk_error(rv_mg *mg, rv_error *err)
     int rc = check_thread(g, err);
     if (rc != RV_OK) return rc;
     if ((rc = enter(g, err)) != RV_OK) return rc;
-    job jb = {NULL, 0, 0, 0, 0, NULL, NULL, NULL, RV_OK, 0, err};
+    job jb = {mg, 0, 0, 0, NULL, NULL, RV_OK, 0, err};
     g->rows = g->cols = 0; /* bad_call changes P's shape */
     int ok = guarded(g, bad_call, &jb);
     leave(g);

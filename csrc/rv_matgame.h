@@ -44,6 +44,13 @@ struct rv_mg {
 int rv_mg_verify(const double *A, int n, int m, const double *x, const double *y, double *colv,
                  double tol, double *v);
 
+/* Strategies equalizing the square support I x J (sorted, k <= kmax each):
+ * R_IJ y_J = v 1, 1'y_J = 1 and R_IJ' x_I = v 1, 1'x_I = 1, on mg->Rs, with
+ * one LU factorization.  Writes x, y and *v and returns 1 if they pass the
+ * optimality check (polishing a basis, or checking a warm start). */
+int rv_mg_solve_support(rv_mg *mg, int n, int m, const int *I, const int *J, int k, double *v,
+                        double *x, double *y);
+
 /* The fast solver on mg->Rs (n x m, validated). */
 int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, rv_mg_hint *hint,
                      rv_error *err);
@@ -53,11 +60,10 @@ int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, r
  * tears it down inside each solve, on whatever thread calls it. */
 rv_glpk *rv_glpk_new(int max_n, int max_m, int persistent, rv_error *err);
 void rv_glpk_free(rv_glpk *g);
-/* Solves the scaled game A (entries in [-1, 1]) and verifies the result
- * with tolerance tol, retrying with tight tolerances and then with GLPK's
- * exact simplex; counts stats->glpk and stats->exact. */
-int rv_glpk_solve(rv_glpk *g, const double *A, int n, int m, double tol, double *v, double *x,
-                  double *y, double *colv, rv_mg_stats *stats, rv_error *err);
+/* Solves mg->Rs with mg->glpk and verifies the result, polishing on GLPK's
+ * basis and retrying with tight tolerances and then with GLPK's exact
+ * simplex where the check fails; counts stats.glpk and stats.exact. */
+int rv_glpk_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, rv_error *err);
 
 /* For the tests: makes GLPK raise an error under the solver's guard, which
  * must come back as RV_ESOLVER with GLPK's message and leave the solver
