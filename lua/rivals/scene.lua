@@ -422,12 +422,21 @@ function Scene:write_bvh(dir, opts)
       local ch = self:character(i)
       local set = self._sets[self._set_index[ch.set]]
       local segs = {}
-      for k, dec in ipairs(self:decisions(i)) do
+      local decs = self:decisions(i)
+      -- the last segment ends where the character stopped, or with the scene
+      local t_end = ch.stop_time or self:time()
+      for k, dec in ipairs(decs) do
          local act = set.actions[dec.action]
          if not act.clip then
             return nil, fmt("set '%s' action '%s' has no clip: no BVH for number-only actions", set.name, act.name)
          end
-         segs[k] = { clip = act.clip, start = { x = dec.x, y = dec.y, phi = dec.phi } }
+         local c = act.clip
+         if k == #decs and t_end < dec.time + set.duration - 1e-9 then
+            local nf = math.floor((t_end - dec.time) * c.frame_rate + 0.5) + 1
+            if nf < 2 then nf = 2 end
+            if nf < c.frame_count then c = c:cut(1, nf) end
+         end
+         segs[k] = { clip = c, start = { x = dec.x, y = dec.y, phi = dec.phi } }
       end
       local name = (ch.name or ("c" .. i)):gsub("[^%w_%-]", "_")
       local path = fmt("%s/%s.bvh", dir, name)

@@ -394,6 +394,45 @@ describe("rivals.scene", function()
       os.execute("rm -rf " .. dir)
    end)
 
+   it("writes one BVH per character whose root is at every decision pose, cut where it stopped", function()
+      local clip = require("rivals.clip")
+      local walk = clip.procedural{ style = "walk", speed = 1.2, step_rate = 2, duration = 1 }
+      local W = rivals.actionset{ name = "W", { name = "straight", clip = walk },
+                                  { name = "left", clip = walk, turn = math.rad(30) },
+                                  { name = "right", clip = walk, turn = math.rad(-30) } }
+      local m = rivals.game{ name = "walk", a = W, b = W, grid = { radius = 8, nx = 8, ny = 8, ntheta = 8 },
+                             discount = 0.5, reward = rivals.rewards.chase }:train{}
+      local sc = rivals.scene{ model = m, seed = 4, capture_radius = 0.5, characters = {
+         { team = "A", set = "W", x = 0, y = 0, phi = 0, name = "chaser" },
+         { team = "B", set = "W", x = 2.5, y = 0.3, phi = 0, name = "evader" } } }
+      sc:run(6)
+      assert.are.equal(120, math.floor(sc:data().fps + 0.5)) -- frames at the clip rate
+      local dir = tmpdir()
+      local paths = assert(sc:write_bvh(dir))
+      assert.are.equal(2, #paths)
+      for i, path in ipairs(paths) do
+         local c = assert(clip.load(path))
+         local ds = sc:decisions(i)
+         local ch = sc:character(i)
+         local t_end = ch.stop_time or sc:time()
+         local want = ds[#ds].time + math.min(1, t_end - ds[#ds].time)
+         assert.is_true(abs(c.frame_count - (math.floor(want * 120 + 0.5) + 1)) <= 1, path)
+         for _, d in ipairs(ds) do
+            -- (the heading read back from a BVH is smoothed over the gait, so
+            -- only the position is compared here)
+            local x, y = c:ground(math.floor(d.time * 120 + 0.5) + 1)
+            assert.is_true(sqrt((x - d.x) ^ 2 + (y - d.y) ^ 2) < 0.01, path)
+         end
+      end
+      -- number-only actions have no clip
+      local plain = team_scene(1)
+      plain:run(1)
+      local ok, err = plain:write_bvh(dir)
+      assert.is_nil(ok)
+      assert.is_truthy(err:find("no clip", 1, true))
+      os.execute("rm -rf " .. dir)
+   end)
+
    it("returns nil and a message when a file cannot be written, leaving nothing behind", function()
       local dir = tmpdir()
       local sc = team_scene(1)
