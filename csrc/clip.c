@@ -13,7 +13,8 @@
  * a one-cycle average removes that wobble and its harmonics exactly while
  * keeping the heading's trend (a turn's start and end round off over half a
  * cycle; a second pass would be more forgiving of a wrong cycle length but
- * blur turns twice as much).  The track's position is the root's own.
+ * blur turns twice as much).  The track's position is the root's own unless
+ * opts.smooth_path asks for the same smoothing.
  */
 #include "rv_clip_internal.h"
 
@@ -29,6 +30,7 @@ void rv_clip_opts_init(rv_clip_opts *o)
     o->scale = 0.056444;
     o->smooth = -1;
     o->tpose = -1;
+    o->smooth_path = 0;
 }
 
 /* ---------------------------------------------------------------- algebra */
@@ -654,6 +656,8 @@ int rv_clip_compute_track(rv_clip *c, rv_error *err)
      * the root by the sideways sway, differently at a window's two ends,
      * and make loops match worse */
     if (!rc && w > 0) rc = smooth_box(v + 2 * (size_t)n, n, hw, err);
+    for (int k = 0; k < 2 && !rc && w > 0 && c->opts.smooth_path; k++)
+        rc = smooth_box(v + (size_t)k * (size_t)n, n, hw, err);
     for (int f = 0; f < n; f++) {
         c->track[f].x = v[f];
         c->track[f].y = v[n + f];

@@ -96,6 +96,7 @@ static void clip_opts(lua_State *L, int idx, rv_clip_opts *o, const char *where)
     axis_opt(L, idx, "forward", &o->forward, &o->forward_sign, where);
     o->scale = rvl_opt_number(L, idx, "scale", o->scale, where);
     o->smooth = rvl_opt_number(L, idx, "smooth", o->smooth, where);
+    o->smooth_path = rvl_opt_boolean(L, idx, "smooth_path", o->smooth_path, where);
     int t = lua_getfield(L, idx, "tpose");
     if (t == LUA_TBOOLEAN)
         o->tpose = lua_toboolean(L, -1) ? 1 : 0;

@@ -32,6 +32,9 @@ typedef struct rv_clip_opts {
                          cycle, estimated (default), 0 = raw heading */
     int tpose;        /* synthetic T-pose in frame 0: -1 detect and skip
                          (default), 0 keep, 1 always skip */
+    int smooth_path;  /* smooth the track's position over the same window
+                         (default 0): for segments of a single step, whose
+                         root shifts sideways from one foot to the other */
 } rv_clip_opts;
 
 void rv_clip_opts_init(rv_clip_opts *o);

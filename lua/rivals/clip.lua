@@ -16,7 +16,8 @@
 -- Ground frames follow DESIGN §1: +x forward, +y left, counter-clockwise.
 -- load() options: up ("y"), forward (the T-pose's facing axis, "z"), scale
 -- (metres per unit, 0.056444 for CMU), smooth (heading smoothing window in
--- seconds; default one gait cycle, 0 = the raw heading), tpose (true, false or
+-- seconds; default one gait cycle, 0 = the raw heading), smooth_path (smooth
+-- the path's position too, for single-step segments), tpose (true, false or
 -- "auto": skip a synthetic T-pose in frame 1; default "auto").
 --
 -- Animation out (the scene's BVH):
@@ -178,7 +179,7 @@ function M.retime(c, duration, where)
    return c:retime(duration)
 end
 
-local load_keys = { up = true, forward = true, scale = true, smooth = true, tpose = true }
+local load_keys = { up = true, forward = true, scale = true, smooth = true, tpose = true, smooth_path = true }
 
 local function resolve_file(file, mocap, where)
    if type(file) ~= "string" or file == "" then fail(where, "field 'file' must be a file name (got %s)", type(file)) end
@@ -292,7 +293,8 @@ end
 --- The straight segment an action set's turning variants are edited from:
 -- the best loop window of a capture in the mocap folder, or, when the folder
 -- or the file is missing, a procedural clip (and a note on stderr unless
--- def.quiet).  def = { capture = "cmu_....bvh", window = { first, last }
+-- def.quiet).  def = { capture = "cmu_....bvh", load = { <load options> },
+-- window = { first, last }
 -- (else the best loop window), search = { first =, last =, min_speed =,
 -- tolerance = } (cycles() options), duration = 1, mocap = folder,
 -- procedural = { style =, speed =, step_rate = } }.

@@ -85,8 +85,9 @@ typedef struct path_def {
     double phi0;             /* initial heading */
     double sway, sway_period;
     double duration, fps;
-    int zup;      /* Z up, T-pose facing -Y */
-    double scale; /* metres per unit */
+    int zup;        /* Z up, T-pose facing -Y */
+    double scale;   /* metres per unit */
+    double lateral; /* sideways sway of the root, metres, at the sway period */
 } path_def;
 
 /* A root walking a line or arc, its heading swaying, one leg swinging at the
@@ -116,6 +117,8 @@ static char *path_bvh(const path_def *p, rv_move *expect)
             x = p->speed * tt * cos(phi), y = p->speed * tt * sin(phi);
         double sway = p->sway * sin(2 * RV_PI * tt / (p->sway_period > 0 ? p->sway_period : 1));
         double leg = 30 * sin(2 * RV_PI * tt / (p->sway_period > 0 ? p->sway_period : 1));
+        double lat = p->lateral * sin(2 * RV_PI * tt / (p->sway_period > 0 ? p->sway_period : 1));
+        x -= sin(phi) * lat, y += cos(phi) * lat;
         double s = p->scale;
         if (!p->zup)
             o += (size_t)snprintf(t + o, cap - o, "%.17g %.17g %.17g 0 %.17g 0 0 0 %.17g\n", y / s,
@@ -123,6 +126,7 @@ static char *path_bvh(const path_def *p, rv_move *expect)
         else
             o += (size_t)snprintf(t + o, cap - o, "%.17g %.17g %.17g %.17g 0 0 0 0 %.17g\n", y / s,
                                   -x / s, 1 / s, (phi + sway) / DEG, leg);
+        x += sin(phi) * lat, y -= cos(phi) * lat; /* the path itself has no sway */
         if (f == n - 1 && expect) {
             double c = cos(p->phi0), sn = sin(p->phi0);
             expect->dx = c * x + sn * y;
@@ -152,11 +156,11 @@ static rv_clip *path_clip(const path_def *p, double smooth, rv_move *expect)
 static void test_deltas(void)
 {
     path_def lines[] = {
-        {1.0, 0, 30 * DEG, 0, 0, 2, 120, 0, 0.056444},
-        {1.3, 40 * DEG, -10 * DEG, 0, 0, 1.5, 120, 0, 0.056444},
-        {0.7, -90 * DEG, 170 * DEG, 0, 0, 1, 60, 0, 0.01},
-        {1.3, 40 * DEG, -10 * DEG, 0, 0, 1.5, 120, 1, 0.01}, /* Z up, facing -Y, cm */
-        {1.3, 40 * DEG, -10 * DEG, 0, 0, 1.5, 120, 1, 1.0},
+        {1.0, 0, 30 * DEG, 0, 0, 2, 120, 0, 0.056444, 0},
+        {1.3, 40 * DEG, -10 * DEG, 0, 0, 1.5, 120, 0, 0.056444, 0},
+        {0.7, -90 * DEG, 170 * DEG, 0, 0, 1, 60, 0, 0.01, 0},
+        {1.3, 40 * DEG, -10 * DEG, 0, 0, 1.5, 120, 1, 0.01, 0}, /* Z up, facing -Y, cm */
+        {1.3, 40 * DEG, -10 * DEG, 0, 0, 1.5, 120, 1, 1.0, 0},
     };
     for (size_t i = 0; i < sizeof lines / sizeof lines[0]; i++) {
         for (int sm = 0; sm < 2; sm++) {
@@ -181,7 +185,7 @@ static void test_deltas(void)
  * not, whatever the phase a window starts at. */
 static void test_sway(void)
 {
-    path_def p = {1.2, 0, 20 * DEG, 10 * DEG, 1.1, 6, 120, 0, 0.056444};
+    path_def p = {1.2, 0, 20 * DEG, 10 * DEG, 1.1, 6, 120, 0, 0.056444, 0};
     rv_clip *raw = path_clip(&p, 0, NULL), *sm = path_clip(&p, -1, NULL);
     CHECK(raw && sm);
     if (!raw || !sm) return;
@@ -202,6 +206,34 @@ static void test_sway(void)
     for (int f = 150; f < n - 150; f++)
         mx = fmax(mx, fabs(rv_wrap_pi(rv_clip_root_raw(sm, f).th - rv_clip_ground(sm, f).th)));
     CHECK(mx > 8 * DEG && mx < 12 * DEG);
+    rv_clip_free(raw), rv_clip_free(sm);
+}
+
+/* A slow walk whose root shifts 5 cm to each side once per 2.2 s cycle: a
+ * one-step window (half a cycle) drifts sideways unless the path is smoothed
+ * too (smooth_path). */
+static void test_smooth_path(void)
+{
+    path_def p = {0.5, 0, 0, 8 * DEG, 2.2, 9, 120, 0, 0.056444, 0.05};
+    char *t = path_bvh(&p, NULL);
+    rv_clip_opts o;
+    rv_clip_opts_init(&o);
+    rv_clip *raw = rv_clip_parse(t, strlen(t), "step.bvh", &o, NULL);
+    o.smooth_path = 1;
+    rv_clip *sm = rv_clip_parse(t, strlen(t), "step.bvh", &o, NULL);
+    free(t);
+    CHECK(raw && sm);
+    if (!raw || !sm) return;
+    CHECK_NEAR(rv_clip_gait_period(sm, NULL), 2.2, 0.05);
+    double worst = 0, worst_raw = 0;
+    for (int i = 300; i + 132 < rv_clip_frames(sm) - 300; i += 11) {
+        rv_clip *a = rv_clip_cut(sm, i, i + 132, NULL), *b = rv_clip_cut(raw, i, i + 132, NULL);
+        worst = fmax(worst, fabs(rv_clip_deltas(a).dy));
+        worst_raw = fmax(worst_raw, fabs(rv_clip_deltas(b).dy));
+        rv_clip_free(a), rv_clip_free(b);
+    }
+    CHECKF(worst < 0.01, "one step drifts %g m sideways on the smoothed path", worst);
+    CHECKF(worst_raw > 0.05, "one step should drift on the root's path (%g m)", worst_raw);
     rv_clip_free(raw), rv_clip_free(sm);
 }
 
@@ -479,7 +511,7 @@ static void test_synth(void)
 
 static void test_distance(void)
 {
-    path_def p = {1.0, 0, 0, 0, 0, 1, 120, 0, 0.056444};
+    path_def p = {1.0, 0, 0, 0, 0, 1, 120, 0, 0.056444, 0};
     rv_clip *a = walk(1, 2, 0, 1, 0), *b = path_clip(&p, 0, NULL);
     rv_error err;
     CHECK(rv_clip_pose_distance(a, 5, a, 5, &err) == 0);
@@ -497,6 +529,7 @@ int main(void)
     test_euler();
     test_deltas();
     test_sway();
+    test_smooth_path();
     test_full_rotation();
     test_cut_retime();
     test_cycles();

@@ -7,7 +7,10 @@
 -- segment is one step (the best-matching window of about 1.1 s, resampled to
 -- 1 s).  A step ends on the mirror image of its first pose; the window is
 -- taken where the legs pass each other, so the loop error stays a few cm and
--- the 0.2 s seam blend of the animation hides it.  Slow walkers turn on the
+-- the 0.2 s seam blend of the animation hides it.  A step also carries the
+-- pelvis from one foot to the other, so the path is the walk's smoothed line
+-- (smooth_path), not the swaying root: "straight" goes straight, and the root
+-- sways about it.  Slow walkers turn on the
 -- spot easily: the variants turn -90, -45, 0, +45 and +90 degrees.  Without
 -- the mocap folder: a procedural walk with the measured speed (and a note).
 
@@ -25,7 +28,8 @@ local duration = opts.duration or 1
 
 local base, info = clip.base_segment{
    capture = "cmu_91_10_slow_walk.bvh",
-   search = { min_speed = 0.3, tolerance = 0.15 },
+   load = { smooth_path = true }, -- a step's root shifts sideways: follow the walk's line
+   search = { first = 140, last = 500, min_speed = 0.3, tolerance = 0.15 }, -- away from the ends
    duration = duration,
    procedural = { style = "walk", speed = 0.5, step_rate = 2 }, -- measured from 91_10
    mocap = opts.mocap,
