@@ -25,7 +25,8 @@ static size_t layout(rv_mg *mg, char *base, int n, int m, int k, int fast, int *
     size_t nm = un * um, tab = (un + 1) * (um + 1);
     mg->Rs = carve(base, &off, nm, sizeof(double), ok);
     mg->colv = carve(base, &off, um, sizeof(double), ok);
-    mg->N = carve(base, &off, (uk + 1) * (uk + 1), sizeof(double), ok);
+    mg->idx = carve(base, &off, um, sizeof(int), ok);
+    mg->N = carve(base, &off, uk * uk, sizeof(double), ok);
     mg->t1 = carve(base, &off, uk + 1, sizeof(double), ok);
     mg->t2 = carve(base, &off, uk + 1, sizeof(double), ok);
     mg->t3 = carve(base, &off, uk + 1, sizeof(double), ok);
@@ -96,12 +97,16 @@ static const char *nonfinite_name(double a)
     return isnan(a) ? "nan" : (a > 0 ? "inf" : "-inf");
 }
 
-/* Copies R into mg->Rs times 2^-e, exactly, with e chosen so that the
- * largest |entry| lands in [0.5, 1).  Returns e. */
-static int scale_input(rv_mg *mg, const double *R, size_t nm, double maxabs)
+/* Points mg->A at the game.  Sums of products of entries below 2^400 in
+ * magnitude and above 2^-400 stay far from overflow and underflow; other
+ * games are copied into mg->Rs times 2^-e, exactly, with max |entry| then in
+ * [0.5, 1).  Returns e: values are to be multiplied by 2^e. */
+static int place_input(rv_mg *mg, const double *R, size_t nm)
 {
-    int e = 0;
-    if (maxabs > 0) frexp(maxabs, &e);
+    mg->A = R;
+    if (mg->maxabs == 0 || (mg->maxabs < 0x1p400 && mg->maxabs > 0x1p-400)) return 0;
+    int e;
+    frexp(mg->maxabs, &e);
     double s1 = 1, s2 = 1;
     if (e >= -1020)
         s1 = ldexp(1.0, -e); /* a power of two, maybe subnormal: still exact */
@@ -110,11 +115,11 @@ static int scale_input(rv_mg *mg, const double *R, size_t nm, double maxabs)
         s2 = ldexp(1.0, -e - 1000);
     }
     double *Rs = mg->Rs;
-    if (s2 == 1)
-        for (size_t k = 0; k < nm; k++) Rs[k] = R[k] * s1;
-    else
-        for (size_t k = 0; k < nm; k++) Rs[k] = R[k] * s1 * s2;
-    mg->maxabs = maxabs * s1 * s2;
+    for (size_t k = 0; k < nm; k++) Rs[k] = R[k] * s1 * s2;
+    mg->A = Rs;
+    mg->lo = mg->lo * s1 * s2;
+    mg->hi = mg->hi * s1 * s2;
+    mg->maxabs = mg->maxabs * s1 * s2;
     return e;
 }
 
@@ -137,11 +142,12 @@ int rv_mg_solve(rv_mg *mg, const double *R, int n, int m, double *value, double 
                          m, mg->max_n, mg->max_m);
     size_t nm = (size_t)n * (size_t)m;
     /* a*0 is nan exactly for nan and +-inf: one branch-free pass */
-    double probe = 0, maxabs = 0;
+    double probe = 0, lo = R[0], hi = R[0];
     for (size_t k = 0; k < nm; k++) {
-        double a = fabs(R[k]);
-        probe += R[k] * 0.0;
-        maxabs = a > maxabs ? a : maxabs;
+        double a = R[k];
+        probe += a * 0.0;
+        lo = a < lo ? a : lo;
+        hi = a > hi ? a : hi;
     }
     if (probe != probe) {
         for (size_t k = 0; k < nm; k++)
@@ -150,7 +156,10 @@ int rv_mg_solve(rv_mg *mg, const double *R, int n, int m, double *value, double 
                                  (int)(k / (size_t)m), (int)(k % (size_t)m), nonfinite_name(R[k]));
     }
     mg->stats.solves++;
-    int e = scale_input(mg, R, nm, maxabs);
+    mg->lo = lo;
+    mg->hi = hi;
+    mg->maxabs = -lo > hi ? -lo : hi;
+    int e = place_input(mg, R, nm);
     double v = 0;
     int rc;
     if (mg->kind == RV_SOLVER_FAST)
@@ -168,13 +177,15 @@ int rv_mg_solve(rv_mg *mg, const double *R, int n, int m, double *value, double 
         }
     }
     if (rc != RV_OK) return rc;
-    *value = ldexp(v, e);
+    *value = e ? ldexp(v, e) : v;
     return RV_OK;
 }
 
-int rv_mg_verify(const double *A, int n, int m, const double *x, const double *y, double *colv,
-                 double tol, double *v)
+int rv_mg_verify(rv_mg *mg, int n, int m, const double *x, const double *y, double *v)
 {
+    const double *A = mg->A;
+    double *colv = mg->colv;
+    int *J = mg->idx, k = 0;
     for (int j = 0; j < m; j++) colv[j] = 0;
     for (int i = 0; i < n; i++) {
         double xi = x[i];
@@ -184,119 +195,123 @@ int rv_mg_verify(const double *A, int n, int m, const double *x, const double *y
     }
     double lo = colv[0];
     for (int j = 1; j < m; j++) lo = colv[j] < lo ? colv[j] : lo;
+    for (int j = 0; j < m; j++)
+        if (y[j] != 0) J[k++] = j; /* (A y)_i over the support of y */
     double hi = -HUGE_VAL;
     for (int i = 0; i < n; i++) {
         const double *row = A + (size_t)i * (size_t)m;
         double s = 0;
-        for (int j = 0; j < m; j++) s += row[j] * y[j];
+        for (int b = 0; b < k; b++) s += row[J[b]] * y[J[b]];
         hi = s > hi ? s : hi;
     }
     *v = 0.5 * (lo + hi);
-    return hi - lo <= tol; /* false for nan */
+    return hi - lo <= RV_MG_GAP_TOL * mg->maxabs; /* false for nan */
 }
 
-#define EPS_LU 1e-14 /* smallest LU pivot of the equalizing system */
+#define EPS_LU 1e-13 /* smallest LU pivot (entries lie in [1, 2]) */
 #define NEG_TOL 1e-9 /* a probability below -NEG_TOL rejects the support */
 
-/* In-place LU with partial pivoting of the k1 x k1 row-major matrix N;
- * row r of the factors is row perm[r] of N.  0 if (nearly) singular. */
-static int lu_factor(double *N, int k1, int *perm)
+/* In-place LU with partial pivoting of the k x k row-major matrix N; row r
+ * of the factors is row perm[r] of N.  0 if (nearly) singular. */
+static int lu_factor(double *restrict N, int k, int *restrict perm)
 {
-    for (int r = 0; r < k1; r++) perm[r] = r;
-    for (int c = 0; c < k1; c++) {
+    for (int r = 0; r < k; r++) perm[r] = r;
+    for (int c = 0; c < k; c++) {
         int p = c;
-        double best = fabs(N[c * k1 + c]);
-        for (int r = c + 1; r < k1; r++) {
-            double a = fabs(N[r * k1 + c]);
+        double best = fabs(N[c * k + c]);
+        for (int r = c + 1; r < k; r++) {
+            double a = fabs(N[r * k + c]);
             if (a > best) best = a, p = r;
         }
         if (!(best > EPS_LU)) return 0;
         if (p != c) {
-            for (int j = 0; j < k1; j++) {
-                double t = N[c * k1 + j];
-                N[c * k1 + j] = N[p * k1 + j];
-                N[p * k1 + j] = t;
+            for (int j = 0; j < k; j++) {
+                double t = N[c * k + j];
+                N[c * k + j] = N[p * k + j];
+                N[p * k + j] = t;
             }
             int t = perm[c];
             perm[c] = perm[p];
             perm[p] = t;
         }
-        double inv = 1.0 / N[c * k1 + c];
-        for (int r = c + 1; r < k1; r++) {
-            double f = N[r * k1 + c] * inv;
-            N[r * k1 + c] = f;
-            if (f == 0) continue;
-            for (int j = c + 1; j < k1; j++) N[r * k1 + j] -= f * N[c * k1 + j];
+        const double *restrict pc = N + c * k;
+        double inv = 1.0 / pc[c];
+        for (int r = c + 1; r < k; r++) {
+            double *restrict nr = N + r * k;
+            double f = nr[c] * inv;
+            nr[c] = f;
+            for (int j = c + 1; j < k; j++) nr[j] -= f * pc[j];
         }
     }
     return 1;
 }
 
-/* z = N^-1 e_last. */
-static void lu_solve_last(const double *N, int k1, const int *perm, double *z)
+/* u = N^-1 1 (P 1 = 1: no permutation needed). */
+static void lu_solve_ones(const double *restrict N, int k, double *restrict u)
 {
-    for (int r = 0; r < k1; r++) {
-        double s = perm[r] == k1 - 1 ? 1.0 : 0.0;
-        for (int j = 0; j < r; j++) s -= N[r * k1 + j] * z[j];
-        z[r] = s;
+    for (int r = 0; r < k; r++) {
+        double s = 1;
+        for (int j = 0; j < r; j++) s -= N[r * k + j] * u[j];
+        u[r] = s;
     }
-    for (int r = k1 - 1; r >= 0; r--) {
-        double s = z[r];
-        for (int j = r + 1; j < k1; j++) s -= N[r * k1 + j] * z[j];
-        z[r] = s / N[r * k1 + r];
+    for (int r = k - 1; r >= 0; r--) {
+        double s = u[r];
+        for (int j = r + 1; j < k; j++) s -= N[r * k + j] * u[j];
+        u[r] = s / N[r * k + r];
     }
 }
 
-/* w = N^-T (-e_last), with P N = L U, so N^T = U^T L^T P; t is scratch. */
-static void lu_solve_last_t(const double *N, int k1, const int *perm, double *t, double *w)
+/* w = N^-T 1: P N = L U, so N^T = U^T L^T P; t is scratch. */
+static void lu_solve_ones_t(const double *restrict N, int k, const int *restrict perm,
+                            double *restrict t, double *restrict w)
 {
-    for (int r = 0; r < k1; r++) {
-        double s = r == k1 - 1 ? -1.0 : 0.0;
-        for (int j = 0; j < r; j++) s -= N[j * k1 + r] * t[j];
-        t[r] = s / N[r * k1 + r];
+    for (int r = 0; r < k; r++) {
+        double s = 1;
+        for (int j = 0; j < r; j++) s -= N[j * k + r] * t[j];
+        t[r] = s / N[r * k + r];
     }
-    for (int r = k1 - 1; r >= 0; r--) {
+    for (int r = k - 1; r >= 0; r--) {
         double s = t[r];
-        for (int j = r + 1; j < k1; j++) s -= N[j * k1 + r] * t[j];
+        for (int j = r + 1; j < k; j++) s -= N[j * k + r] * t[j];
         t[r] = s;
     }
-    for (int r = 0; r < k1; r++) w[perm[r]] = t[r];
+    for (int r = 0; r < k; r++) w[perm[r]] = t[r];
 }
 
 int rv_mg_solve_support(rv_mg *mg, int n, int m, const int *I, const int *J, int k, double *v,
                         double *x, double *y)
 {
-    const double *A = mg->Rs;
-    double *N = mg->N, *z = mg->t1, *w = mg->t2;
-    int k1 = k + 1;
+    if (k == 1) { /* a saddle point: nothing to solve */
+        for (int i = 0; i < n; i++) x[i] = 0;
+        for (int j = 0; j < m; j++) y[j] = 0;
+        x[I[0]] = y[J[0]] = 1;
+        return rv_mg_verify(mg, n, m, x, y, v);
+    }
+    const double *A = mg->A;
+    double *N = mg->N, *u = mg->t1, *w = mg->t2, span = mg->hi - mg->lo;
+    if (!(span > 0)) return 0; /* a constant game: the saddle check's */
+    double inv = 1.0 / span, lo = mg->lo;
     for (int a = 0; a < k; a++) {
         const double *row = A + (size_t)I[a] * (size_t)m;
-        for (int b = 0; b < k; b++) N[a * k1 + b] = row[J[b]];
-        N[a * k1 + k] = -1;
+        for (int b = 0; b < k; b++) N[a * k + b] = 1.0 + (row[J[b]] - lo) * inv;
     }
-    for (int b = 0; b < k; b++) N[k * k1 + b] = 1;
-    N[k * k1 + k] = 0;
-    if (!lu_factor(N, k1, mg->perm)) return 0;
-    lu_solve_last(N, k1, mg->perm, z);
-    double sy = 0;
-    for (int b = 0; b < k; b++) {
-        if (!(z[b] >= -NEG_TOL)) return 0; /* also rejects nan */
-        if (z[b] < 0) z[b] = 0;
-        sy += z[b];
-    }
-    lu_solve_last_t(N, k1, mg->perm, mg->t3, w);
-    double sx = 0;
+    if (!lu_factor(N, k, mg->perm)) return 0;
+    lu_solve_ones(N, k, u);
+    lu_solve_ones_t(N, k, mg->perm, mg->t3, w);
+    double sx = 0, sy = 0;
     for (int a = 0; a < k; a++) {
-        if (!(w[a] >= -NEG_TOL)) return 0;
-        if (w[a] < 0) w[a] = 0;
+        if (!(u[a] >= -NEG_TOL && w[a] >= -NEG_TOL)) return 0; /* also rejects nan */
+        u[a] = u[a] > 0 ? u[a] : 0;
+        w[a] = w[a] > 0 ? w[a] : 0;
+        sy += u[a];
         sx += w[a];
     }
     if (!(sx > 0 && sy > 0)) return 0;
     for (int i = 0; i < n; i++) x[i] = 0;
     for (int j = 0; j < m; j++) y[j] = 0;
     for (int a = 0; a < k; a++) x[I[a]] = w[a] / sx;
-    for (int b = 0; b < k; b++) y[J[b]] = z[b] / sy;
-    return rv_mg_verify(A, n, m, x, y, mg->colv, RV_MG_GAP_TOL * mg->maxabs, v);
+    for (int b = 0; b < k; b++) y[J[b]] = u[b] / sy;
+    return rv_mg_verify(mg, n, m, x, y, v);
 }
 
 int rv_solve_matrix(rv_solver kind, const double *R, int n, int m, double *value, double *x,

@@ -1,10 +1,11 @@
 /*
  * matgame_fast.c - the default exact solver for small dense zero-sum games.
  *
- * In order: (1) an O(nm) saddle-point check (max of the row minima equals
- * the min of the column maxima); (2) a warm start: the hint's support I x J,
- * if square, gives the two equalizing linear systems, solved with one LU
- * factorization, and the result is kept if it passes the optimality check;
+ * In order: (1) a warm start: the hint's support I x J, if square, gives
+ * the two equalizing linear systems, solved with one LU factorization, and
+ * the result is kept if it passes the optimality check; (2) an O(nm)
+ * saddle-point check (max of the row minima equals the min of the column
+ * maxima);
  * (3) a condensed (Tucker) tableau simplex on the shifted positive game
  * max 1'u s.t. A u <= 1, u >= 0 with A = 1 + (R - min R) / (max R - min R):
  * the column strategy is u / sum(u), the row strategy the duals read off the
@@ -57,39 +58,31 @@ static void set_hint(rv_mg_hint *hint, int n, int m, uint64_t rows, uint64_t col
     hint->cols = cols;
 }
 
-/* One Tucker pivot on (r, c) of the rows x ms tableau: the basic variable of
- * row r and the nonbasic one of column c trade places. */
-static void pivot(double *T, int rows, int ms, int r, int c)
+/* One Tucker pivot on (r, c) of the (n+1) x ms tableau (row n: the
+ * objective): the basic variable of row r and the nonbasic one of column c
+ * trade places. */
+static void pivot(double *restrict T, int n, int ms, int r, int c)
 {
-    double *pr = T + (size_t)r * (size_t)ms;
+    double *restrict pr = T + (size_t)r * (size_t)ms;
     double ip = 1.0 / pr[c];
     for (int j = 0; j < ms; j++) pr[j] *= ip;
     pr[c] = ip;
-    for (int i = 0; i < rows; i++) {
-        if (i == r) continue;
-        double *ri = T + (size_t)i * (size_t)ms, f = ri[c];
-        if (f == 0) continue;
+    for (int i = 0; i <= n; i++) {
+        double *restrict ri = T + (size_t)i * (size_t)ms;
+        double f = ri[c];
+        if (i == r || f == 0) continue;
         for (int j = 0; j < ms; j++) ri[j] -= f * pr[j];
         ri[c] = -f * ip;
-    }
-    /* basic values drift below 0 by rounding: they are 0 (degenerate) */
-    for (int i = 0; i < rows - 1; i++) {
-        double *b = T + (size_t)i * (size_t)ms + ms - 1;
-        if (*b < 0) *b = 0;
+        /* a basic value below 0 is rounding of a degenerate 0 */
+        if (i < n && ri[ms - 1] < 0) ri[ms - 1] = 0;
     }
 }
 
 /* Runs the simplex on the shifted game; 1 at an optimum, 0 on trouble. */
 static int simplex(rv_mg *mg, int n, int m, double prel)
 {
-    const double *A = mg->Rs;
-    size_t nm = (size_t)n * (size_t)m;
-    double lo = A[0], hi = A[0];
-    for (size_t k = 1; k < nm; k++) {
-        lo = A[k] < lo ? A[k] : lo;
-        hi = A[k] > hi ? A[k] : hi;
-    }
-    double span = hi - lo;
+    const double *A = mg->A;
+    double lo = mg->lo, span = mg->hi - mg->lo;
     if (!(span > 0)) return 0;
     double inv = 1.0 / span, *T = mg->T;
     int ms = m + 1, *basis = mg->basis, *nonb = mg->nonb;
@@ -141,7 +134,7 @@ static int simplex(rv_mg *mg, int n, int m, double prel)
         }
         if (r < 0) return 0; /* cannot happen with A > 0: numerical trouble */
         int degenerate = T[(size_t)r * (size_t)ms + (size_t)m] <= EPS_B;
-        pivot(T, n + 1, ms, r, c);
+        pivot(T, n, ms, r, c);
         int t = basis[r];
         basis[r] = nonb[c];
         nonb[c] = t;
@@ -172,7 +165,7 @@ static int tableau_solution(rv_mg *mg, int n, int m, double *v, double *x, doubl
     if (!(sx > 0 && sy > 0)) return 0;
     for (int i = 0; i < n; i++) x[i] /= sx;
     for (int j = 0; j < m; j++) y[j] /= sy;
-    return rv_mg_verify(mg->Rs, n, m, x, y, mg->colv, RV_MG_GAP_TOL * mg->maxabs, v);
+    return rv_mg_verify(mg, n, m, x, y, v);
 }
 
 static void sort_ints(int *a, int k)
@@ -187,10 +180,28 @@ static void sort_ints(int *a, int k)
 int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, rv_mg_hint *hint,
                      rv_error *err)
 {
-    const double *A = mg->Rs;
+    const double *A = mg->A;
     double *colmax = mg->colv;
+    /* (1) warm start from the hint's support: first, because in value
+     * iteration it settles most games, saddle points included */
+    if (hint && n <= RV_MG_HINT_MAX && m <= RV_MG_HINT_MAX && (hint->rows || hint->cols)) {
+        uint64_t rows = hint->rows, cols = hint->cols;
+        int k = popcount64(rows);
+        int inside = (n == 64 || rows >> n == 0) && (m == 64 || cols >> m == 0);
+        if (inside && k >= 1 && k == popcount64(cols) && k <= mg->kmax) {
+            int a = 0, b = 0;
+            for (int i = 0; i < n; i++)
+                if (rows >> i & 1) mg->I[a++] = i;
+            for (int j = 0; j < m; j++)
+                if (cols >> j & 1) mg->J[b++] = j;
+            if (rv_mg_solve_support(mg, n, m, mg->I, mg->J, k, v, x, y)) {
+                mg->stats.support++;
+                return RV_OK;
+            }
+        }
+    }
 
-    /* (1) saddle point: exact comparisons, no rounding involved */
+    /* (2) saddle point: exact comparisons, no rounding involved */
     int ib = 0, jb = 0;
     double maxmin = -HUGE_VAL;
     for (int j = 0; j < m; j++) colmax[j] = A[j];
@@ -215,24 +226,6 @@ int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, r
         mg->stats.pure++;
         set_hint(hint, n, m, (uint64_t)1 << (ib & 63), (uint64_t)1 << (jb & 63));
         return RV_OK;
-    }
-
-    /* (2) warm start from the hint's support */
-    if (hint && n <= RV_MG_HINT_MAX && m <= RV_MG_HINT_MAX && (hint->rows || hint->cols)) {
-        uint64_t rows = hint->rows, cols = hint->cols;
-        int k = popcount64(rows);
-        int inside = (n == 64 || rows >> n == 0) && (m == 64 || cols >> m == 0);
-        if (inside && k >= 1 && k == popcount64(cols) && k <= mg->kmax) {
-            int a = 0, b = 0;
-            for (int i = 0; i < n; i++)
-                if (rows >> i & 1) mg->I[a++] = i;
-            for (int j = 0; j < m; j++)
-                if (cols >> j & 1) mg->J[b++] = j;
-            if (rv_mg_solve_support(mg, n, m, mg->I, mg->J, k, v, x, y)) {
-                mg->stats.support++;
-                return RV_OK;
-            }
-        }
     }
 
     /* (3) simplex, then polish on the final basis's support.  Skipping tiny

@@ -215,8 +215,7 @@ static int extract(rv_glpk *g, job *jb)
     if (sx > 0 && sy > 0) {
         for (int i = 0; i < n; i++) jb->x[i] /= sx;
         for (int j = 0; j < m; j++) jb->y[j] /= sy;
-        if (rv_mg_verify(mg->Rs, n, m, jb->x, jb->y, mg->colv, RV_MG_GAP_TOL * mg->maxabs, &jb->v))
-            return 1;
+        if (rv_mg_verify(mg, n, m, jb->x, jb->y, &jb->v)) return 1;
     }
     /* GLPK's basis may be right and its numbers off by its tolerances:
      * recompute the strategies on the basis (basic x_i, tight rows j) */
@@ -241,7 +240,7 @@ static int bad_basis(int r)
 
 static void solve_lp(rv_glpk *g, job *jb)
 {
-    build(g, jb->mg->Rs, jb->n, jb->m, 0);
+    build(g, jb->mg->A, jb->n, jb->m, 0);
     glp_std_basis(g->P); /* the same start every time: results never depend on history */
     glp_smcp parm;
     glp_init_smcp(&parm);
@@ -259,7 +258,7 @@ static void solve_lp(rv_glpk *g, job *jb)
     /* rational arithmetic from the current basis, on integer data (the game
      * rounded to 2^-52 of its range), which glp_exact takes as it is */
     if (bad_basis(r)) glp_std_basis(g->P);
-    build(g, jb->mg->Rs, jb->n, jb->m, 1);
+    build(g, jb->mg->A, jb->n, jb->m, 1);
     jb->exact = 1;
     parm.it_lim = 100000;
     r = glp_exact(g->P, &parm);

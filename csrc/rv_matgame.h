@@ -3,10 +3,12 @@
  * optimality check both solvers end with, and the entry points of the fast
  * solver (matgame_fast.c) and of the GLPK path (matgame_glpk.c).
  *
- * rv_mg_solve (matgame.c) validates the input and copies it into mg->Rs
- * scaled by a power of two so that max |entry| lies in [0.5, 1): the
- * solvers work on that copy, tolerances are then absolute, and the scaling
- * is exact, so the strategies are those of the caller's game.
+ * rv_mg_solve (matgame.c) validates the input in one pass that also finds
+ * its smallest and largest entries.  The solvers read the game through
+ * mg->A: the caller's matrix, or, for magnitudes where sums could overflow
+ * or underflow, a copy in mg->Rs scaled by a power of two (exact, so the
+ * strategies are those of the caller's game).  Tolerances are relative to
+ * mg->maxabs.
  */
 #ifndef RV_MATGAME_H
 #define RV_MATGAME_H
@@ -27,9 +29,11 @@ struct rv_mg {
     rv_solver kind;
     int max_n, max_m, kmax; /* kmax: largest support polished */
     rv_mg_stats stats;
-    double maxabs; /* max |Rs| of the game being solved */
-    double *Rs;    /* n x m scaled copy of the game */
-    double *colv;  /* m: x'R during checks */
+    const double *A;       /* the game being solved (n x m, row-major) */
+    double lo, hi, maxabs; /* its smallest, largest and largest |entry| */
+    double *Rs;            /* n x m: room for a scaled copy */
+    double *colv;          /* m: x'A during checks */
+    int *idx;              /* m: the support of y during checks */
     /* fast solver only */
     double *T;            /* (n+1) x (m+1) condensed simplex tableau */
     double *N;            /* (kmax+1)^2: LU of the equalizing system */
@@ -39,19 +43,20 @@ struct rv_mg {
     rv_glpk *glpk;        /* GLPK solver, or the fast solver's fallback */
 };
 
-/* Checks x (n) and y (m) on the scaled game A: sets *v to the midpoint of
- * min_j (x'A)_j and max_i (A y)_i and returns 1 if their gap is <= tol. */
-int rv_mg_verify(const double *A, int n, int m, const double *x, const double *y, double *colv,
-                 double tol, double *v);
+/* Checks x (n) and y (m) on mg->A: sets *v to the midpoint of min_j (x'A)_j
+ * and max_i (A y)_i and returns 1 if their gap is at most RV_MG_GAP_TOL *
+ * mg->maxabs. */
+int rv_mg_verify(rv_mg *mg, int n, int m, const double *x, const double *y, double *v);
 
-/* Strategies equalizing the square support I x J (sorted, k <= kmax each):
- * R_IJ y_J = v 1, 1'y_J = 1 and R_IJ' x_I = v 1, 1'x_I = 1, on mg->Rs, with
- * one LU factorization.  Writes x, y and *v and returns 1 if they pass the
+/* Strategies equalizing the square support I x J (sorted, k <= kmax each)
+ * of mg->A, from one LU factorization of the k x k block of the game shifted
+ * onto [1, 2] (whose value is positive): A_IJ u = 1, A_IJ' w = 1, y = u /
+ * sum(u), x = w / sum(w).  Writes x, y and *v and returns 1 if they pass the
  * optimality check (polishing a basis, or checking a warm start). */
 int rv_mg_solve_support(rv_mg *mg, int n, int m, const int *I, const int *J, int k, double *v,
                         double *x, double *y);
 
-/* The fast solver on mg->Rs (n x m, validated). */
+/* The fast solver on mg->A (n x m, validated). */
 int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, rv_mg_hint *hint,
                      rv_error *err);
 
@@ -60,7 +65,7 @@ int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, r
  * tears it down inside each solve, on whatever thread calls it. */
 rv_glpk *rv_glpk_new(int max_n, int max_m, int persistent, rv_error *err);
 void rv_glpk_free(rv_glpk *g);
-/* Solves mg->Rs with mg->glpk and verifies the result, polishing on GLPK's
+/* Solves mg->A with mg->glpk and verifies the result, polishing on GLPK's
  * basis and retrying with tight tolerances and then with GLPK's exact
  * simplex where the check fails; counts stats.glpk and stats.exact. */
 int rv_glpk_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, rv_error *err);
