@@ -135,7 +135,8 @@ int main(int argc, char **argv)
 {
     double secs = argc > 1 ? atof(argv[1]) : 0.3;
     if (!(secs > 0)) secs = 0.3;
-    static pool p;
+    pool *p = malloc(sizeof *p);
+    if (!p) return 1;
     static const int sizes[] = {2, 5, 9, 16};
     printf("CPU microseconds per game (pool of %d games, each measurement >= %.2f s of CPU)\n",
            POOL, secs);
@@ -144,15 +145,16 @@ int main(int argc, char **argv)
     for (int chase = 0; chase < 2; chase++)
         for (int s = 0; s < 4; s++) {
             int k = sizes[s];
-            make_pool(&p, k, chase, 1000 + (uint64_t)k);
-            result cold = run(&p, RV_SOLVER_FAST, 0, secs);
-            result warm = run(&p, RV_SOLVER_FAST, 1, secs);
-            result glpk = run(&p, RV_SOLVER_GLPK, 0, secs);
+            make_pool(p, k, chase, 1000 + (uint64_t)k);
+            result cold = run(p, RV_SOLVER_FAST, 0, secs);
+            result warm = run(p, RV_SOLVER_FAST, 1, secs);
+            result glpk = run(p, RV_SOLVER_GLPK, 0, secs);
             char mix[96];
             path_mix(&warm.st, mix, sizeof mix);
             printf("%-6s %2dx%-3d %10.3f %10.3f %10.3f %10.1fx %10.1fx   %s\n",
                    chase ? "chase" : "random", k, k, cold.us, warm.us, glpk.us, glpk.us / cold.us,
                    glpk.us / warm.us, mix);
         }
+    free(p);
     return 0;
 }

@@ -17,6 +17,7 @@
  * solve and a warm solve from the same support give the same bits.  Every
  * answer passes rv_mg_verify; if none does, GLPK solves the game.
  *
+ * Games of more than 512 x 512 entries go to GLPK after the saddle check.
  * Everything works in the workspace of the rv_mg: nothing is allocated here
  * (the GLPK fallback allocates inside GLPK).
  */
@@ -25,6 +26,9 @@
 #include <limits.h>
 #include <math.h>
 
+/* Beyond this many entries GLPK's simplex (sparse LU, better pricing)
+ * beats the dense tableau: 600 x 600 takes both about 2 s. */
+#define BIG_GAME (512 * 512)
 #define EPS_D 1e-12     /* reduced cost below -EPS_D: the column may enter */
 #define EPS_P 1e-12     /* smallest pivot element */
 #define EPS_PREL 1e-9   /* smallest pivot relative to the column's largest */
@@ -231,7 +235,7 @@ int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, r
     /* (3) simplex, then polish on the final basis's support.  Skipping tiny
      * pivots keeps the tableau accurate, but in games whose entries nearly
      * tie the tiny ones can be real: a second pass takes them. */
-    for (int pass = 0; pass < 2; pass++) {
+    for (int pass = 0; pass < 2 && (size_t)n * (size_t)m <= BIG_GAME; pass++) {
         if (!simplex(mg, n, m, pass ? EPS_PREL2 : EPS_PREL)) continue;
         int k = 0, kb = 0, *I = mg->I, *J = mg->J;
         for (int r = 0; r < n; r++)
@@ -256,7 +260,7 @@ int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, r
         }
     }
 
-    /* numerical trouble or the iteration cap: GLPK settles it */
+    /* numerical trouble, the iteration cap or a big game: GLPK settles it */
     int rc = rv_glpk_solve(mg, n, m, v, x, y, err);
     if (rc != RV_OK) return rc;
     uint64_t rows = 0, cols = 0;

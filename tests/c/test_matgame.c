@@ -308,6 +308,30 @@ static void test_hints(void)
     rv_mg_free(mg);
 }
 
+/* A game beyond 512 x 512 entries goes from the fast solver to GLPK: a
+ * 520-action cycle (each action beats the next and loses to the one
+ * before), value 0. */
+static void test_big_game(void)
+{
+    int n = 520;
+    double *R = calloc((size_t)n * (size_t)n, sizeof *R), *x = malloc(sizeof *x * (size_t)n),
+           *y = malloc(sizeof *y * (size_t)n), v;
+    for (int i = 0; i < n; i++) {
+        R[(size_t)i * (size_t)n + (size_t)((i + 1) % n)] = 1;
+        R[(size_t)i * (size_t)n + (size_t)((i + n - 1) % n)] = -1;
+    }
+    rv_error err;
+    rv_mg *mg = rv_mg_new(RV_SOLVER_FAST, n, n, &err);
+    CHECK(mg && rv_mg_solve(mg, R, n, n, &v, x, y, NULL, &err) == RV_OK);
+    if (mg) CHECK(rv_mg_get_stats(mg)->glpk == 1 && rv_mg_get_stats(mg)->simplex == 0);
+    CHECK(fabs(v) < 1e-12);
+    optimal(R, n, n, v, x, y, "520-cycle");
+    rv_mg_free(mg);
+    free(R);
+    free(x);
+    free(y);
+}
+
 static void test_errors(void)
 {
     rv_error err;
@@ -512,6 +536,7 @@ int main(void)
     test_random();
     test_magnitudes();
     test_hints();
+    test_big_game();
     test_errors();
     test_exploitability();
     test_stats();
