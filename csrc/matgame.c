@@ -23,6 +23,8 @@ static size_t layout(rv_mg *mg, char *base, int n, int m, int k, int fast, int *
 {
     size_t off = sizeof(rv_mg), un = (size_t)n, um = (size_t)m, uk = (size_t)k;
     size_t nm = un * um, tab = (un + 1) * (um + 1);
+    /* games above RV_MG_TABLEAU_MAX entries never use the tableau */
+    if (tab > RV_MG_TABLEAU_MAX + un + um + 1) tab = RV_MG_TABLEAU_MAX + un + um + 1;
     mg->Rs = carve(base, &off, nm, sizeof(double), ok);
     mg->colv = carve(base, &off, um, sizeof(double), ok);
     mg->idx = carve(base, &off, um, sizeof(int), ok);

@@ -5,17 +5,17 @@
  * the two equalizing linear systems, solved with one LU factorization, and
  * the result is kept if it passes the optimality check; (2) an O(nm)
  * saddle-point check (max of the row minima equals the min of the column
- * maxima);
- * (3) a condensed (Tucker) tableau simplex on the shifted positive game
- * max 1'u s.t. A u <= 1, u >= 0 with A = 1 + (R - min R) / (max R - min R):
- * the column strategy is u / sum(u), the row strategy the duals read off the
- * objective row.  Dantzig pricing, Bland's rule after a degenerate pivot, an
- * iteration cap; pivots tiny next to their column's largest are skipped, and
- * taken in a second pass if the first one's answer fails the check.  The final basis pairs the rows
- * whose slack is nonbasic with the basic columns, always a square support: the strategies are
- * recomputed on it from the original entries (polish), which makes a cold
- * solve and a warm solve from the same support give the same bits.  Every
- * answer passes rv_mg_verify; if none does, GLPK solves the game.
+ * maxima); (3) a condensed (Tucker) tableau simplex on the shifted positive
+ * game max 1'u s.t. A u <= 1, u >= 0 with A = 1 + (R - min R) / (max R -
+ * min R): the column strategy is u / sum(u), the row strategy the duals read
+ * off the objective row.  Dantzig pricing, Bland's rule after a degenerate
+ * pivot, an iteration cap; pivots tiny next to their column's largest are
+ * skipped, and taken in a second pass if the first pass's answer fails the
+ * check.  The final basis pairs the rows whose slack is nonbasic with the
+ * basic columns, always a square support: the strategies are recomputed on
+ * it from the entries (polish), which makes a cold solve and a warm solve
+ * from the same support give the same bits.  Every answer passes
+ * rv_mg_verify; if none does, GLPK solves the game.
  *
  * Games of more than 512 x 512 entries go to GLPK after the saddle check.
  * Everything works in the workspace of the rv_mg: nothing is allocated here
@@ -26,9 +26,6 @@
 #include <limits.h>
 #include <math.h>
 
-/* Beyond this many entries GLPK's simplex (sparse LU, better pricing)
- * beats the dense tableau: 600 x 600 takes both about 2 s. */
-#define BIG_GAME (512 * 512)
 #define EPS_D 1e-12     /* reduced cost below -EPS_D: the column may enter */
 #define EPS_P 1e-12     /* smallest pivot element */
 #define EPS_PREL 1e-9   /* smallest pivot relative to the column's largest */
@@ -235,7 +232,7 @@ int rv_mg_fast_solve(rv_mg *mg, int n, int m, double *v, double *x, double *y, r
     /* (3) simplex, then polish on the final basis's support.  Skipping tiny
      * pivots keeps the tableau accurate, but in games whose entries nearly
      * tie the tiny ones can be real: a second pass takes them. */
-    for (int pass = 0; pass < 2 && (size_t)n * (size_t)m <= BIG_GAME; pass++) {
+    for (int pass = 0; pass < 2 && (size_t)n * (size_t)m <= RV_MG_TABLEAU_MAX; pass++) {
         if (!simplex(mg, n, m, pass ? EPS_PREL2 : EPS_PREL)) continue;
         int k = 0, kb = 0, *I = mg->I, *J = mg->J;
         for (int r = 0; r < n; r++)

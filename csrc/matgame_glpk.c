@@ -9,15 +9,17 @@
  * game itself (rv_mg_verify); if it fails, the strategies are recomputed on
  * GLPK's final basis (GLPK's tolerances, 1e-7, can leave the numbers off
  * while the basis is right), then the LP is solved again with tight
- * tolerances, then with GLPK's rational simplex.  (glp_exact is exact for
- * the fractions it reads the doubles as, within 1e-9 relative, not for the
- * doubles themselves, so its answer gets the same check and polish.)
+ * tolerances, then with GLPK's rational simplex on the game rounded onto
+ * the integers 0..2^52 (glp_exact reads a non-integral double as a nearby
+ * fraction, within 1e-9 relative, but an integral one exactly).
  *
  * GLPK must never abort the host: every input is validated before it gets
- * here (finite, scaled into [-1, 1]), and each call runs under a guard that
+ * here (sizes, finite entries), and each call runs under a guard that
  * routes GLPK's error hook to a longjmp and its terminal output into a
  * buffer (for the error message).  After such an error GLPK's manual says
- * the environment must be freed, which the guard does.
+ * the environment must be freed, which the guard does: that also ends the
+ * other GLPK objects of the thread, which is why nothing may reach GLPK
+ * that could make it fail.
  *
  * GLPK keeps its environment per thread.  A persistent solver (kind GLPK)
  * records the thread that made it and refuses to run on another; it frees

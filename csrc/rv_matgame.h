@@ -17,6 +17,10 @@
 
 /* Largest max_n / max_m of a solver object. */
 #define RV_MG_MAX_DIM 4096
+/* The fast solver's tableau takes games of at most this many entries;
+ * beyond it GLPK's simplex (sparse LU, better pricing) is faster anyway
+ * (600 x 600 takes both about 2 s). */
+#define RV_MG_TABLEAU_MAX (512 * 512)
 /* Warm hints and support polishing work on supports of at most this size. */
 #define RV_MG_HINT_MAX 64
 /* A solution is accepted when max_i (R y)_i - min_j (x'R)_j, the sum of
