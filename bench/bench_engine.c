@@ -80,6 +80,15 @@ int main(int argc, char **argv)
     }
     printf("grid %dx%dx%d, %dx%d actions, discount %g\n", nx, ny, nt, na, na, gamma);
     rv_train_opts o;
+    if (getenv("BENCH_ONLY")) { /* one default run, for profilers */
+        rv_train_opts_init(&o);
+        o.threads = 1;
+        if (getenv("BENCH_EVAL")) o.eval_sweeps = atoi(getenv("BENCH_EVAL"));
+        if (strcmp(getenv("BENCH_ONLY"), "vi") == 0) o.scheme = RV_SCHEME_VI;
+        run(g, "only", &o, NULL, NULL);
+        rv_posegame_free(g);
+        return 0;
+    }
     double *ref = NULL;
     rv_train_opts_init(&o);
     o.scheme = RV_SCHEME_VI;

@@ -150,6 +150,12 @@ static void mk_q(const rv_vi_game *vg, long s, const rv_vview *V, double *Q)
     for (size_t e = 0; e < nab; e++) Q[e] = row_value(g, row + e, V);
 }
 
+static double mk_q1(const rv_vi_game *vg, long s, const rv_vview *V, int a, int b)
+{
+    const rv_markov *g = vg->data;
+    return row_value(g, ((size_t)s * g->na + (size_t)a) * g->nb + (size_t)b, V);
+}
+
 static double mk_eval(const rv_vi_game *vg, long s, const rv_vview *V, const double *x,
                       const double *y)
 {
@@ -215,8 +221,8 @@ rv_markov_model *rv_markov_train(const rv_markov *gc, const rv_train_opts *o, rv
                   n / ((size_t)g->na * g->nb), (n / g->nb) % g->na, n % g->nb);
         return NULL;
     }
-    rv_vi_game vg = {g->ns, g->na,   g->nb,           g->discount, (size_t)g->ns, g,
-                     mk_q,  mk_eval, NULL, sizeof(mk_pentry), mk_pfill,   mk_peval};
+    rv_vi_game vg = {g->ns, g->na, g->nb,   g->discount, (size_t)g->ns,    g,        mk_q,
+                     mk_q1, mk_eval, NULL, sizeof(mk_pentry), mk_pfill, mk_peval};
     rv_markov_model *m = calloc(1, sizeof *m);
     if (!m) {
         rv_seterr(err, RV_ENOMEM, "out of memory for the model");
@@ -257,8 +263,8 @@ int rv_markov_model_strategy(const rv_markov_model *m, long s, double *value, do
     double *Q = malloc(nab * sizeof(double));
     if (!Q) return rv_seterr(err, RV_ENOMEM, "out of memory");
     rv_vview V = {m->V, m->V, 0, 0};
-    rv_vi_game vg = {g->ns, g->na, g->nb, g->discount, (size_t)g->ns, (void *)g, mk_q, mk_eval,
-                     NULL,  0,     NULL,  NULL};
+    rv_vi_game vg = {g->ns, g->na, g->nb, g->discount, (size_t)g->ns, (void *)g, mk_q, NULL,
+                     mk_eval, NULL, 0,    NULL,  NULL};
     mk_q(&vg, s, &V, Q);
     int rc = rv_solve_matrix(RV_SOLVER_FAST, Q, g->na, g->nb, value, x, y, err);
     free(Q);

@@ -183,47 +183,130 @@ rv_pose rv_posegame_next(const rv_posegame *g, rv_pose s, int a, int b)
     return rv_transition(s, g->moves_a[a], g->moves_b[b]);
 }
 
+/* Successors of a whole theta slice with the sines and cosines computed once:
+ * the same sums, grouped as in rv_transition, so every successor is
+ * bit-identical to rv_posegame_next at the cell centre. */
+typedef struct slice_walk {
+    const rv_posegame *g;
+    double th;                 /* theta_k */
+    double bx[64], by[64];     /* Rot(theta_k) dB */
+    double ca[64], sa[64];     /* cos, sin of dthA */
+    double th2[64 * 64];       /* theta' per (a, b) */
+} slice_walk;
+
+static void slice_init(slice_walk *w, const rv_posegame *g, int k)
+{
+    const rv_grid *G = &g->def.grid;
+    int na = g->def.a.n, nb = g->def.b.n;
+    w->g = g;
+    w->th = (double)k * (RV_2PI / G->ntheta);
+    double c = cos(w->th), sn = sin(w->th);
+    for (int b = 0; b < nb; b++) {
+        const rv_move *m = &g->moves_b[b];
+        w->bx[b] = c * m->dx - sn * m->dy, w->by[b] = sn * m->dx + c * m->dy;
+    }
+    for (int a = 0; a < na; a++) {
+        w->ca[a] = cos(g->moves_a[a].dth), w->sa[a] = sin(g->moves_a[a].dth);
+        for (int b = 0; b < nb; b++)
+            w->th2[a * nb + b] =
+                g->def.transition == RV_TRANSITION_PAPER
+                    ? rv_wrap_2pi(w->th - g->moves_a[a].dth + g->moves_b[b].dth)
+                    : rv_wrap_2pi((w->th + g->moves_b[b].dth) - g->moves_a[a].dth);
+    }
+}
+
+static inline rv_pose slice_next(const slice_walk *w, double x, double y, int a, int b)
+{
+    const rv_posegame *g = w->g;
+    const rv_move *ma = &g->moves_a[a];
+    rv_pose r;
+    r.th = w->th2[a * g->def.b.n + b];
+    if (g->def.transition == RV_TRANSITION_PAPER) {
+        r.x = x - ma->dx + g->moves_b[b].dx, r.y = y - ma->dy + g->moves_b[b].dy;
+        return r;
+    }
+    double u = (x + w->bx[b]) - ma->dx, v = (y + w->by[b]) - ma->dy;
+    r.x = w->ca[a] * u + w->sa[a] * v, r.y = w->ca[a] * v - w->sa[a] * u;
+    return r;
+}
+
+/* Cell centres per axis, as rv_grid_centre computes them. */
+static void centres(const rv_grid *G, double *xs, double *ys)
+{
+    double hx = 2 * G->radius / G->nx, hy = 2 * G->radius / G->ny;
+    for (int i = 0; i < G->nx; i++) xs[i] = -G->radius + ((double)i + 0.5) * hx;
+    for (int j = 0; j < G->ny; j++) ys[j] = -G->radius + ((double)j + 0.5) * hy;
+}
+
+static int reward_error(rv_posegame *g, rv_error *err, int rc, const char *what, rv_pose s, int a,
+                        int b)
+{
+    char an[160], bn[160];
+    g->compiled = 0;
+    return rv_seterr(err, rc, "reward %s at state (x=%.6g, y=%.6g, theta=%.6g), actions %s/%s",
+                     what, s.x, s.y, s.th, rv_posegame_action_name(g, 0, a, an, sizeof an),
+                     rv_posegame_action_name(g, 1, b, bn, sizeof bn));
+}
+
 int rv_posegame_compile(rv_posegame *g, rv_reward_fn fn, void *ud, rv_error *err)
 {
     if (!g->R) return rv_seterr(err, RV_EINVAL, "game has no reward table");
     if (!fn && g->def.builtin == RV_REWARD_NONE)
         return rv_seterr(err, RV_EINVAL, "game has neither a reward callback nor a builtin reward");
     double t0 = rv_now();
+    const rv_grid *G = &g->def.grid;
     int na = g->def.a.n, nb = g->def.b.n;
+    double *xs = malloc(((size_t)G->nx + (size_t)G->ny) * sizeof(double)), *ys;
+    slice_walk *w = malloc(sizeof *w);
+    if (!xs || !w) {
+        free(xs), free(w);
+        return rv_seterr(err, RV_ENOMEM, "out of memory");
+    }
+    ys = xs + G->nx;
+    centres(G, xs, ys);
     double *R = g->R;
-    for (long c = 0; c < g->ns; c++) {
-        rv_pose s = rv_grid_centre(&g->def.grid, c);
-        for (int a = 0; a < na; a++)
-            for (int b = 0; b < nb; b++, R++) {
-                rv_pose s2 = rv_posegame_next(g, s, a, b);
-                double r;
-                rv_error e;
-                e.code = 0, e.msg[0] = 0;
-                if (fn) {
-                    int rc = fn(ud, &s, &s2, a, b, &r, &e);
-                    if (rc != RV_OK) {
-                        char an[160], bn[160];
-                        g->compiled = 0;
-                        return rv_seterr(
-                            err, rc, "reward failed at state (x=%.6g, y=%.6g, theta=%.6g), actions %s/%s: %s",
-                            s.x, s.y, s.th, rv_posegame_action_name(g, 0, a, an, sizeof an),
-                            rv_posegame_action_name(g, 1, b, bn, sizeof bn), e.msg);
+    int rc = RV_OK;
+    for (int k = 0; k < G->ntheta && rc == RV_OK; k++) {
+        slice_init(w, g, k);
+        for (int j = 0; j < G->ny && rc == RV_OK; j++)
+            for (int i = 0; i < G->nx && rc == RV_OK; i++) {
+                rv_pose s = {xs[i], ys[j], w->th};
+                for (int a = 0; a < na && rc == RV_OK; a++)
+                    for (int b = 0; b < nb; b++, R++) {
+                        rv_pose s2 = slice_next(w, s.x, s.y, a, b);
+                        double r;
+                        if (fn) {
+                            rv_error e;
+                            e.code = 0, e.msg[0] = 0;
+                            int frc = fn(ud, &s, &s2, a, b, &r, &e);
+                            if (frc != RV_OK) {
+                                char an[160], bn[160];
+                                g->compiled = 0;
+                                rc = rv_seterr(err, frc,
+                                               "reward failed at state (x=%.6g, y=%.6g, "
+                                               "theta=%.6g), actions %s/%s: %s",
+                                               s.x, s.y, s.th,
+                                               rv_posegame_action_name(g, 0, a, an, sizeof an),
+                                               rv_posegame_action_name(g, 1, b, bn, sizeof bn),
+                                               e.msg);
+                                break;
+                            }
+                        } else
+                            r = rv_reward_builtin(g->def.builtin, g->def.builtin_param, s, s2);
+                        if (!isfinite(r)) {
+                            rc = reward_error(g, err, RV_ECALLBACK,
+                                              isnan(r) ? "returned nan"
+                                                       : (r > 0 ? "returned inf" : "returned -inf"),
+                                              s, a, b);
+                            break;
+                        }
+                        *R = r;
                     }
-                } else
-                    r = rv_reward_builtin(g->def.builtin, g->def.builtin_param, s, s2);
-                if (!isfinite(r)) {
-                    char an[160], bn[160];
-                    g->compiled = 0;
-                    return rv_seterr(
-                        err, RV_ECALLBACK,
-                        "reward returned %s at state (x=%.6g, y=%.6g, theta=%.6g), actions %s/%s",
-                        isnan(r) ? "nan" : (r > 0 ? "inf" : "-inf"), s.x, s.y, s.th,
-                        rv_posegame_action_name(g, 0, a, an, sizeof an),
-                        rv_posegame_action_name(g, 1, b, bn, sizeof bn));
-                }
-                *R = r;
             }
     }
+    free(xs);
+    free(w);
+    if (rc != RV_OK) return rc;
     g->compiled = 1;
     g->compile_seconds = rv_now() - t0;
     return RV_OK;
@@ -235,35 +318,74 @@ static uint32_t fix32(double t)
     return f >= 4294967295.0 ? 4294967295u : (uint32_t)f;
 }
 
-/* Builds the stencils and theta fractions (once per game). */
-static int build_stencils(rv_posegame *g, rv_error *err)
+typedef struct stencil_job {
+    rv_posegame *g;
+    const double *xs, *ys;
+    int failed;
+} stencil_job;
+
+/* The stencils and theta fractions of theta slice k. */
+static void stencil_slice(void *ctx, int worker, long k)
+{
+    (void)worker;
+    stencil_job *J = ctx;
+    rv_posegame *g = J->g;
+    const rv_grid *G = &g->def.grid;
+    int na = g->def.a.n, nb = g->def.b.n;
+    size_t nab = (size_t)na * nb, slice = (size_t)G->nx * G->ny;
+    slice_walk *w = malloc(sizeof *w);
+    if (!w) {
+        J->failed = 1;
+        return;
+    }
+    slice_init(w, g, (int)k);
+    for (size_t e = 0; e < nab; e++) {
+        int q;
+        double t;
+        rv_grid_theta(w->th2[e], G->ntheta, &q, &t);
+        g->tt[(size_t)k * nab + e] = t;
+    }
+    rv_stencil *st = g->st + (size_t)k * slice * nab;
+    for (int j = 0; j < G->ny; j++)
+        for (int i = 0; i < G->nx; i++)
+            for (int a = 0; a < na; a++)
+                for (int b = 0; b < nb; b++, st++) {
+                    rv_pose s2 = slice_next(w, J->xs[i], J->ys[j], a, b);
+                    int ci, cj, ck;
+                    double tx, ty, tt;
+                    rv_grid_axis(s2.x, G->radius, G->nx, &ci, &tx);
+                    rv_grid_axis(s2.y, G->radius, G->ny, &cj, &ty);
+                    rv_grid_theta(s2.th, G->ntheta, &ck, &tt);
+                    st->base = (uint32_t)((size_t)ck * slice + (size_t)cj * G->nx + (size_t)ci);
+                    st->fx = fix32(tx), st->fy = fix32(ty);
+                }
+    free(w);
+}
+
+/* Builds the stencils and theta fractions (once per game), one theta slice
+ * per work item. */
+static int build_stencils(rv_posegame *g, int threads, rv_error *err)
 {
     if (g->st) return RV_OK;
     double t0 = rv_now();
     const rv_grid *G = &g->def.grid;
-    int na = g->def.a.n, nb = g->def.b.n;
-    size_t nab = (size_t)na * nb, slice = (size_t)G->nx * G->ny;
+    size_t nab = (size_t)g->def.a.n * g->def.b.n;
     g->st = malloc((size_t)g->ns * nab * sizeof(rv_stencil));
     g->tt = malloc((size_t)G->ntheta * nab * sizeof(double));
-    if (!g->st || !g->tt) {
+    double *xs = malloc(((size_t)G->nx + (size_t)G->ny) * sizeof(double));
+    rv_pool *pool = NULL;
+    stencil_job J = {g, xs, xs ? xs + G->nx : NULL, 0};
+    if (g->st && g->tt && xs) {
+        centres(G, xs, xs + G->nx);
+        pool = rv_pool_new(threads > 0 ? threads : rv_cores(), err);
+        if (pool) rv_pool_run(pool, stencil_slice, &J, G->ntheta);
+    }
+    rv_pool_free(pool);
+    free(xs);
+    if (!pool || J.failed) {
         free(g->st), free(g->tt);
         g->st = NULL, g->tt = NULL;
         return rv_seterr(err, RV_ENOMEM, "out of memory for the successor stencils");
-    }
-    rv_stencil *st = g->st;
-    for (long c = 0; c < g->ns; c++) {
-        rv_pose s = rv_grid_centre(G, c);
-        long k = c / (long)slice;
-        int first = (c % (long)slice) == 0;
-        for (int a = 0; a < na; a++)
-            for (int b = 0; b < nb; b++, st++) {
-                rv_gridloc L;
-                rv_grid_locate(G, rv_posegame_next(g, s, a, b), &L);
-                st->base = (uint32_t)((size_t)L.k * slice + (size_t)L.j * G->nx + (size_t)L.i);
-                st->fx = fix32(L.tx), st->fy = fix32(L.ty);
-                /* theta' = theta_k + dthB - dthA is the same for the whole slice */
-                if (first) g->tt[(size_t)k * nab + (size_t)a * nb + b] = L.tt;
-            }
     }
     g->setup_seconds = rv_now() - t0;
     return RV_OK;
@@ -311,6 +433,16 @@ static void pose_q(const rv_vi_game *vg, long s, const rv_vview *V, double *Q)
     else
         for (size_t e = 0; e < nab; e++)
             Q[e] = R[e] + gamma * succ_value(V, 0, st + e, tt[e], nx, slice);
+}
+
+static double pose_q1(const rv_vi_game *vg, long s, const rv_vview *V, int a, int b)
+{
+    const rv_posegame *g = vg->data;
+    const size_t nab = (size_t)vg->na * vg->nb, nx = (size_t)g->def.grid.nx;
+    const size_t slice = nx * (size_t)g->def.grid.ny, e = (size_t)s * nab + (size_t)a * vg->nb + b;
+    const double tt = g->tt[((size_t)s / slice) * nab + (size_t)a * vg->nb + b];
+    return g->R[e] + vg->discount * (V->lo == V->hi ? succ_value(V, 1, g->st + e, tt, nx, slice)
+                                                    : succ_value(V, 0, g->st + e, tt, nx, slice));
 }
 
 static double pose_eval(const rv_vi_game *vg, long s, const rv_vview *V, const double *x,
@@ -392,10 +524,10 @@ rv_model *rv_posegame_train(rv_posegame *g, const rv_train_opts *o, rv_error *er
         rv_seterr(err, RV_EINVAL, "game '%s' has no reward table: compile it first", g->name);
         return NULL;
     }
-    if (build_stencils(g, err)) return NULL;
-    rv_vi_game vg = {g->ns,     g->def.a.n, g->def.b.n,          g->def.discount,
-                     g->vsize,  g,          pose_q,              pose_eval,
-                     pose_sync, sizeof(pose_pentry), pose_pfill, pose_peval};
+    if (build_stencils(g, o ? o->threads : 0, err)) return NULL;
+    rv_vi_game vg = {g->ns,     g->def.a.n, g->def.b.n, g->def.discount,     g->vsize,
+                     g,         pose_q,     pose_q1,    pose_eval,           pose_sync,
+                     sizeof(pose_pentry), pose_pfill, pose_peval};
     rv_train_opts dflt;
     if (!o) rv_train_opts_init(&dflt), o = &dflt;
     if (o->v0) {

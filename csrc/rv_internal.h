@@ -81,6 +81,8 @@ typedef struct rv_vi_game {
     void *data;
     /* Q[a*nb + b] = R(s,a,b) + discount * sum_s' T(s,a,b,s') V(s') */
     void (*q)(const struct rv_vi_game *g, long s, const rv_vview *V, double *Q);
+    /* the single entry Q(s)[a][b] (may be NULL) */
+    double (*q1)(const struct rv_vi_game *g, long s, const rv_vview *V, int a, int b);
     /* sum_a sum_b x[a] y[b] Q(s)[a][b], skipping zero probabilities */
     double (*eval)(const struct rv_vi_game *g, long s, const rv_vview *V, const double *x,
                    const double *y);

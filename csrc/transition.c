@@ -21,14 +21,16 @@ double rv_wrap_pi(double a)
     return r > RV_PI ? r - RV_2PI : r;
 }
 
-/* p' = Rot(-dthA) (p + Rot(th) dB - dA),  th' = wrap(th + dthB - dthA) */
+/* p' = Rot(-dthA) (p + Rot(th) dB - dA),  th' = wrap(th + dthB - dthA).
+ * The grouping of the sums is the one posegame.c uses with precomputed
+ * sines and cosines, so both give bit-identical successors. */
 rv_pose rv_transition(rv_pose s, rv_move a, rv_move b)
 {
     double c = cos(s.th), sn = sin(s.th);
-    double u = s.x + c * b.dx - sn * b.dy - a.dx;
-    double v = s.y + sn * b.dx + c * b.dy - a.dy;
+    double bx = c * b.dx - sn * b.dy, by = sn * b.dx + c * b.dy;
+    double u = (s.x + bx) - a.dx, v = (s.y + by) - a.dy;
     double ca = cos(a.dth), sa = sin(a.dth);
-    rv_pose r = {ca * u + sa * v, -sa * u + ca * v, rv_wrap_2pi(s.th + b.dth - a.dth)};
+    rv_pose r = {ca * u + sa * v, ca * v - sa * u, rv_wrap_2pi((s.th + b.dth) - a.dth)};
     return r;
 }
 

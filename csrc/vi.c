@@ -54,7 +54,32 @@ typedef struct vi_ctx {
     rv_error err;
     rv_solver solver;
     int mg_failed;
+    long *shortcut; /* per worker: states settled by the saddle-point shortcut */
 } vi_ctx;
+
+/* With a pure hint (a0, b0), the state is settled by 1 + (na-1) + (nb-1)
+ * entries of Q when (a0, b0) is still a saddle point: Q[a0][b0] is the
+ * minimum of its row and the maximum of its column, whatever the other
+ * entries are.  Returns 1 and the value if so. */
+static int saddle_shortcut(const rv_vi_game *g, long s, const rv_vview *V, const rv_mg_hint *h,
+                           double *v, double *x, double *y)
+{
+    uint64_t r = h->rows, c = h->cols;
+    if (!r || (r & (r - 1)) || !c || (c & (c - 1))) return 0;
+    int a0 = 0, b0 = 0;
+    while (!(r >> a0 & 1)) a0++;
+    while (!(c >> b0 & 1)) b0++;
+    if (a0 >= g->na || b0 >= g->nb) return 0;
+    double q = g->q1(g, s, V, a0, b0);
+    for (int b = 0; b < g->nb; b++)
+        if (b != b0 && g->q1(g, s, V, a0, b) < q) return 0;
+    for (int a = 0; a < g->na; a++)
+        if (a != a0 && g->q1(g, s, V, a, b0) > q) return 0;
+    for (int a = 0; a < g->na; a++) x[a] = a == a0;
+    for (int b = 0; b < g->nb; b++) y[b] = b == b0;
+    *v = q;
+    return 1;
+}
 
 static void sweep_block(void *vctx, int worker, long blk)
 {
@@ -72,9 +97,18 @@ static void sweep_block(void *vctx, int worker, long blk)
     if (c->kind == SWEEP_BELLMAN) {
         double *Q = c->Q[worker];
         rv_mg *mg = c->mg[worker];
+        const int shortcut = c->solver == RV_SOLVER_FAST && g->q1;
+        long hits = 0;
         for (long s = lo; s < hi; s++) {
             if (c->failed) return;
             double v, *x = c->strat + (size_t)s * (na + nb), *y = x + na;
+            if (shortcut && saddle_shortcut(g, s, &view, &c->hint[s], &v, x, y)) {
+                hits++;
+                double d = fabs(v - c->src[s]);
+                if (d > res) res = d;
+                c->dst[s] = v;
+                continue;
+            }
             g->q(g, s, &view, Q);
             rv_error e;
             if (rv_mg_solve(mg, Q, na, nb, &v, x, y, &c->hint[s], &e) != RV_OK) {
@@ -90,6 +124,7 @@ static void sweep_block(void *vctx, int worker, long blk)
             if (d > res) res = d;
             c->dst[s] = v;
         }
+        c->shortcut[worker] += hits;
     } else if (c->compiled) {
         const size_t pe = g->pentry;
         for (long s = lo; s < hi; s++) {
@@ -310,7 +345,8 @@ int rv_vi_train(const rv_vi_game *g, const rv_train_opts *opts, rv_vi_result *ou
     c.nw = rv_pool_threads(pool);
     c.mg = calloc((size_t)c.nw, sizeof *c.mg);
     c.Q = calloc((size_t)c.nw, sizeof *c.Q);
-    if (!c.mg || !c.Q) {
+    c.shortcut = calloc((size_t)c.nw, sizeof *c.shortcut);
+    if (!c.mg || !c.Q || !c.shortcut) {
         rc = rv_seterr(err, RV_ENOMEM, "out of memory for the solvers");
         goto done;
     }
@@ -411,6 +447,7 @@ int rv_vi_train(const rv_vi_game *g, const rv_train_opts *opts, rv_vi_result *ou
         info->lp.solves += st->solves, info->lp.pure += st->pure;
         info->lp.support += st->support, info->lp.simplex += st->simplex;
         info->lp.glpk += st->glpk, info->lp.exact += st->exact;
+        info->lp.solves += c.shortcut[w], info->lp.pure += c.shortcut[w];
     }
     if (canceled) {
         rc = rv_seterr(err, RV_ECANCELED, "training stopped by the progress callback after %d sweeps",
@@ -430,6 +467,7 @@ done:
         for (int w = 0; w < c.nw; w++) free(c.Q[w]);
     free(c.Q);
     free(c.mg);
+    free(c.shortcut);
     for (int i = 0; i < 4; i++) free(buf[i]);
     free(c.strat);
     free(c.hint);

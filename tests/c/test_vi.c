@@ -475,6 +475,49 @@ static int failing_reward(void *ud, const rv_pose *s, const rv_pose *s2, int a, 
     return rv_seterr(err, RV_ECALLBACK, "boom");
 }
 
+typedef struct {
+    const rv_grid *grid;
+    const rv_move *A, *B;
+    long cell, entry, bad, calls;
+    rv_transition_kind kind;
+} succ_check;
+
+/* The successors given to the reward are bit-identical to the exact
+ * transition at the cell centre (cells and actions in table order). */
+static int check_succ(void *ud, const rv_pose *s, const rv_pose *s2, int a, int b, double *r,
+                      rv_error *err)
+{
+    (void)err;
+    succ_check *c = ud;
+    long cell = c->calls / 6;
+    rv_pose want_s = rv_grid_centre(c->grid, cell);
+    rv_pose want = c->kind == RV_TRANSITION_PAPER ? rv_transition_paper(want_s, c->A[a], c->B[b])
+                                                   : rv_transition(want_s, c->A[a], c->B[b]);
+    if (memcmp(s, &want_s, sizeof *s) || memcmp(s2, &want, sizeof *s2) ||
+        c->calls % 6 != a * 2 + b)
+        c->bad++;
+    c->calls++;
+    *r = 0;
+    return RV_OK;
+}
+
+static void test_pose_successors(void)
+{
+    rv_grid grid = {7, 9, 6, 10};
+    for (int kind = 0; kind < 2; kind++) {
+        rv_posegame_def d = tiny_def(grid, 0.9);
+        d.builtin = RV_REWARD_NONE;
+        d.transition = kind ? RV_TRANSITION_PAPER : RV_TRANSITION_EXACT;
+        rv_error err;
+        rv_posegame *g = rv_posegame_new(&d, &err);
+        succ_check c = {&grid, MA_, MB_, 0, 0, 0, 0, d.transition};
+        CHECK(rv_posegame_compile(g, check_succ, &c, &err) == RV_OK);
+        CHECK(c.calls == rv_grid_cells(&grid) * 6);
+        CHECKF(c.bad == 0, "%ld successors differ from the exact transition", c.bad);
+        rv_posegame_free(g);
+    }
+}
+
 static void test_pose_errors(void)
 {
     rv_error err;
@@ -538,6 +581,7 @@ int main(void)
     test_markov_known();
     test_markov_errors();
     test_pose_brute();
+    test_pose_successors();
     test_pose_engine();
     test_pose_errors();
     return rvt_finish();
