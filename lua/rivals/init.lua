@@ -350,7 +350,30 @@ end
 Model = core.classes["rivals.model"]
 local model_sets = setmetatable({}, { __mode = "k" })
 
-function Model.bind(m, a, b) model_sets[m] = { a = a, b = b } end
+--- Gives the model the action sets it was trained with (for example sets
+-- whose actions carry clips, after rivals.load).  They must match the model's
+-- sets: names, sizes, action names and deltas (within 1e-9).
+function Model.bind(m, a, b)
+   local d = m:def()
+   for _, pair in ipairs({ { "a", a, d.a }, { "b", b, d.b } }) do
+      local side, set, cs = pair[1], pair[2], pair[3]
+      local where = "model:bind"
+      if not is_actionset(set) then fail(where, "set %s must be an action set (got %s)", side, show(set)) end
+      if set.name ~= cs.name or #set.actions ~= #cs.moves then
+         fail(where, "set %s is '%s' with %d actions; the model's is '%s' with %d", side, set.name, #set.actions,
+              cs.name, #cs.moves)
+      end
+      for i, mv in ipairs(cs.moves) do
+         local act = set.actions[i]
+         if act.name ~= mv.name or math.abs(act.dx - mv.dx) > 1e-9 or math.abs(act.dy - mv.dy) > 1e-9
+            or math.abs(act.dtheta - mv.dtheta) > 1e-9 then
+            fail(where, "set %s action %d ('%s') differs from the model's ('%s')", side, i, act.name, mv.name)
+         end
+      end
+   end
+   model_sets[m] = { a = a, b = b }
+   return m
+end
 
 local function sets_of(m)
    local s = model_sets[m]
@@ -385,13 +408,17 @@ end
 --- The grid, as { radius, nx, ny, ntheta }.
 function Model.grid(m) return m:def().grid end
 
---- Loads a model file; returns the model, or nil and a message.  opts.reward:
--- the reward function, for games whose reward is not builtin (otherwise
--- runtime strategies interpolate the stored reward table).
+--- Loads a model file; returns the model, or nil and a message.  Options:
+-- reward, the reward function, for games whose reward is not builtin
+-- (otherwise runtime strategies interpolate the stored reward table); a and
+-- b, the action sets the model was trained with (see model:bind).
 function M.load(path, opts)
    if type(path) ~= "string" then fail("rivals.load", "path must be a string (got %s)", show(path)) end
+   if opts ~= nil and type(opts) ~= "table" then fail("rivals.load", "opts must be a table (got %s)", show(opts)) end
+   if opts then check_fields(opts, { reward = true, a = true, b = true }, "rivals.load") end
    local m, err = core.load(path)
    if not m then return nil, err end
+   if opts and (opts.a or opts.b) then Model.bind(m, opts.a, opts.b) end
    if opts and opts.reward ~= nil then
       if type(opts.reward) ~= "function" then fail("rivals.load", "opts.reward must be a function (got %s)", show(opts.reward)) end
       local a, b = Model.actionsets(m)

@@ -31,6 +31,13 @@ print(fmt("JOY: %s\nSLOW: %s", joy_src, slow_src))
 local model, how = C.model("chase", JOY, SLOW, { grid = grid, cache = opts.cache, no_cache = opts.no_cache })
 print(fmt("chase JOY vs SLOW on %dx%dx%d: %s", grid.nx, grid.ny, grid.ntheta, how))
 
+-- the learned strategies: a few fixed states, then states where both mix
+print("values and optimal mixed strategies (A = JOY chases, B = SLOW flees):")
+C.print_strategies(model, { { 5, 0, 0 }, { 0, 5, math.pi }, { -4, 2, math.pi / 2 }, { 12, -9, 1 } })
+local mixed = C.mixed_states(model, 3, 0.9)
+print(fmt("states where both players mix (no action above 0.9): %d shown", #mixed))
+C.print_strategies(model, mixed)
+
 local seed = opts.seed or 1
 local capture = 0.5
 

@@ -169,6 +169,45 @@ function C.model(kind, a, b, opts)
    return m, fmt("trained in %.2f s (%d sweeps, residual %.1e)", info.train_seconds + (info.compile_seconds or 0), info.sweeps, info.residual)
 end
 
+-- ------------------------------------------------------- strategies
+
+local function probs(set, p)
+   local t = {}
+   for i, a in ipairs(set.actions) do t[i] = fmt("%s %.3f", a.name, p[i]) end
+   return table.concat(t, ", ")
+end
+
+--- Prints V and both mixed strategies (eq. 10, 11) at each state {x, y, theta}.
+function C.print_strategies(model, states)
+   local A, B = model:actionsets()
+   for _, s in ipairs(states) do
+      local v, pA, pB = model:strategy(s[1], s[2], s[3])
+      print(fmt("  s = (x %6.2f m, y %6.2f m, theta %4.0f deg)  V = %7.4f", s[1], s[2], math.deg(s[3]), v))
+      print(fmt("      %s: %s", A.name, probs(A, pA)))
+      print(fmt("      %s: %s", B.name, probs(B, pB)))
+   end
+end
+
+--- Up to n states (cell centres, scanned in a fixed order) where both
+-- players' optimal strategies are mixed: no action above `pmax`.
+function C.mixed_states(model, n, pmax)
+   local g, out = model:grid(), {}
+   local hx, hy = 2 * g.radius / g.nx, 2 * g.radius / g.ny
+   for k = 0, g.ntheta - 1, 3 do
+      for j = 0, g.ny - 1, 2 do
+         for i = 0, g.nx - 1, 2 do
+            local x, y, th = -g.radius + (i + 0.5) * hx, -g.radius + (j + 0.5) * hy, k * 2 * math.pi / g.ntheta
+            local _, pA, pB = model:strategy(x, y, th)
+            if math.max(table.unpack(pA)) < pmax and math.max(table.unpack(pB)) < pmax then
+               out[#out + 1] = { x, y, th }
+               if #out >= n then return out end
+            end
+         end
+      end
+   end
+   return out
+end
+
 -- ------------------------------------------------------------ starts
 
 --- A random start: `n` characters at distance dmin..dmax (default 5-15 m)
