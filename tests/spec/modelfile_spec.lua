@@ -75,6 +75,24 @@ describe("model files", function()
       assert.are.equal("JOY", a.set); assert.are.equal("SLOW", b.set)
    end)
 
+   it("takes the action sets it was trained with, and refuses others", function()
+      local m = assert(rivals.load(path("chase.rvm"), { a = A, b = B }))
+      local sa, sb = m:actionsets()
+      assert.are.equal(A, sa); assert.are.equal(B, sb)
+      local other = rivals.actionset { name = "JOY", { name = "left", dx = 1, dy = 0, dtheta = 0 } }
+      local ok, e = pcall(rivals.load, path("chase.rvm"), { a = other, b = B })
+      assert.is_false(ok)
+      assert.matches("model:bind: set a is 'JOY' with 1 actions; the model's is 'JOY' with 3", e)
+      local moved = rivals.actionset { name = "SLOW",
+         { name = "left", dx = 0.4, dy = 0.1, dtheta = 0.7 }, { name = "right", dx = 0.5, dy = -0.1, dtheta = -0.7 } }
+      ok, e = pcall(rivals.load, path("chase.rvm"), { a = A, b = moved })
+      assert.is_false(ok)
+      assert.matches("set b action 2 %('right'%) differs from the model's", e)
+      ok, e = pcall(rivals.load, path("chase.rvm"), { sets = 1 })
+      assert.is_false(ok)
+      assert.matches("unknown field \"sets\"", e)
+   end)
+
    it("reattaches a reward function on load for exact runtime strategies", function()
       assert.is_true(model:save(path("nor.rvm"), false))
       local bare = assert(rivals.load(path("nor.rvm")))
