@@ -5,14 +5,9 @@
 --
 --   lua5.4 bench/bench_scene.lua [--seconds S] [--n N]
 
-if not pcall(require, "rivals") then
-   local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
-   local root = here .. "/.."
-   package.path = root .. "/lua/?.lua;" .. root .. "/lua/?/init.lua;" .. package.path
-   package.cpath = (os.getenv("RIVALS_BUILD") or (root .. "/build")) .. "/?.so;" .. package.cpath
-end
+local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+if not pcall(require, "rivals") then dofile(here .. "/../scripts/bootstrap.lua") end -- this checkout's rivals
 local rivals = require("rivals")
-local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
 local C = dofile(here .. "/../scripts/games/common.lua")
 local fmt = string.format
 

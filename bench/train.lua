@@ -14,12 +14,8 @@
 -- plain value iteration, which runs to the end).  --quick skips the GLPK runs
 -- beyond 12 sweeps and the big case.
 
-if not pcall(require, "rivals") then
-   local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
-   local root = here .. "/.."
-   package.path = root .. "/lua/?.lua;" .. root .. "/lua/?/init.lua;" .. package.path
-   package.cpath = (os.getenv("RIVALS_BUILD") or (root .. "/build")) .. "/?.so;" .. package.cpath
-end
+local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+if not pcall(require, "rivals") then dofile(here .. "/../scripts/bootstrap.lua") end -- this checkout's rivals
 local rivals = require("rivals")
 local fmt = string.format
 local sqrt, sin, cos, rad = math.sqrt, math.sin, math.cos, math.rad

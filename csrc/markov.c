@@ -223,17 +223,14 @@ rv_markov_model *rv_markov_train(const rv_markov *gc, const rv_train_opts *o, rv
     }
     rv_vi_game vg = {g->ns, g->na, g->nb,   g->discount, (size_t)g->ns,    g,        mk_q,
                      mk_q1, mk_eval, NULL, sizeof(mk_pentry), mk_pfill, mk_peval};
+    rv_vi_result r;
+    if (rv_vi_train(&vg, o, &r, err) != RV_OK) return NULL;
     rv_markov_model *m = calloc(1, sizeof *m);
     if (!m) {
+        free(r.V);
         rv_seterr(err, RV_ENOMEM, "out of memory for the model");
         return NULL;
     }
-    rv_vi_result r;
-    if (rv_vi_train(&vg, o, &r, err) != RV_OK) {
-        free(m);
-        return NULL;
-    }
-    free(r.strat);
     m->V = r.V;
     m->info = r.info;
     m->game = g;

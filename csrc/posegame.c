@@ -534,17 +534,14 @@ rv_model *rv_posegame_train(rv_posegame *g, const rv_train_opts *o, rv_error *er
         rv_seterr(err, RV_EINVAL, "initial values are not supported for pose games");
         return NULL;
     }
+    rv_vi_result r;
+    if (rv_vi_train(&vg, o, &r, err) != RV_OK) return NULL;
     rv_model *m = calloc(1, sizeof *m);
     if (!m) {
+        free(r.V);
         rv_seterr(err, RV_ENOMEM, "out of memory for the model");
         return NULL;
     }
-    rv_vi_result r;
-    if (rv_vi_train(&vg, o, &r, err) != RV_OK) {
-        free(m);
-        return NULL;
-    }
-    free(r.strat);
     m->game = g;
     g->refs++;
     m->V = r.V;

@@ -98,11 +98,10 @@ typedef struct rv_vi_game {
     double (*peval)(const struct rv_vi_game *g, const rv_vview *V, const void *entries, int n);
 } rv_vi_game;
 
-/* The result of training: values (vsize entries) and per-state strategies
- * (nstates * (na + nb)), owned by the caller after rv_vi_train returns. */
+/* The result of training: values (vsize entries, owned by the caller after
+ * rv_vi_train returns) and the training info. */
 typedef struct rv_vi_result {
     double *V;
-    double *strat;
     rv_train_info info;
 } rv_vi_result;
 

@@ -455,8 +455,6 @@ int rv_vi_train(const rv_vi_game *g, const rv_train_opts *opts, rv_vi_result *ou
         goto done;
     }
     out->V = TV;
-    out->strat = c.strat;
-    c.strat = NULL;
     for (int i = 0; i < 4; i++)
         if (buf[i] == TV) buf[i] = NULL;
     rc = RV_OK;

@@ -9,14 +9,10 @@
 -- Without a mocap folder (RIVALS_MOCAP, --mocap, or ../shared/mocap next to
 -- the repository) the sets are procedural and the table says so.
 
-if not pcall(require, "rivals") then -- not installed: use the checkout's lua/ and build/
-   local dir = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or ".") .. "/.."
-   package.path = dir .. "/lua/?.lua;" .. dir .. "/lua/?/init.lua;" .. package.path
-   package.cpath = (os.getenv("RIVALS_BUILD") or dir .. "/build") .. "/?.so;" .. package.cpath
-end
+local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+if not pcall(require, "rivals") then dofile(here .. "/bootstrap.lua") end -- this checkout's rivals
 require("rivals")
 
-local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
 local opts, markdown = { quiet = true }, false
 local i = 1
 while i <= #arg do

@@ -10,14 +10,9 @@
 -- chasers against one MARCH (within 60 s), spring with one breaker and four
 -- keepers (distance error over time), and a shoot duel (hits, winner).
 
-if not pcall(require, "rivals") then
-   local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
-   local root = here .. "/.."
-   package.path = root .. "/lua/?.lua;" .. root .. "/lua/?/init.lua;" .. package.path
-   package.cpath = (os.getenv("RIVALS_BUILD") or (root .. "/build")) .. "/?.so;" .. package.cpath
-end
+local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+if not pcall(require, "rivals") then dofile(here .. "/bootstrap.lua") end -- this checkout's rivals
 local rivals = require("rivals")
-local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
 local C = dofile(here .. "/games/common.lua")
 local fmt = string.format
 

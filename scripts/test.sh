@@ -17,14 +17,16 @@ plain() {
 asan() {
     RIVALS_BUILD="$root/build-asan" RIVALS_CMAKE_ARGS="-DRIVALS_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug" \
         "$root/scripts/setup.sh"
-    ctest --test-dir "$root/build-asan" --output-on-failure -j "$(nproc)" -E 'c.test_matgame_diff'
+    ctest --test-dir "$root/build-asan" --output-on-failure -j "$(nproc)"
 }
 grind() {
     RIVALS_VALGRIND=1 RIVALS_BUILD="$root/build" "$root/scripts/setup.sh"
-    # valgrind wraps every test (C and busted); a leak or error fails it
-    ctest --test-dir "$root/build" --output-on-failure -j "$(nproc)" -E 'c.test_matgame_diff' \
+    # valgrind wraps every C test and busted spec; an error or a leak fails
+    # it.  Not the tests of other programs (the LuaRocks build, Blender).
+    ctest --test-dir "$root/build" --output-on-failure -j "$(nproc)" -E '^(rockspec|lua.clip_blender_spec)$' \
         -T memcheck --overwrite MemoryCheckCommand=/usr/bin/valgrind \
-        --overwrite "MemoryCheckCommandOptions=--leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=1 --trace-children=yes"
+        --overwrite "MemoryCheckSuppressionFile=$root/tests/valgrind.supp" \
+        --overwrite "MemoryCheckCommandOptions=--leak-check=full --errors-for-leak-kinds=definite,indirect --error-exitcode=1"
 }
 case "$mode" in
     plain) plain ;;

@@ -76,6 +76,15 @@ local function opt_int(t, key, where, dflt, lo, hi, label)
    return math.tointeger(v)
 end
 
+-- The discount of a game: default 0.9, in [0, 1).
+local function check_discount(v, where)
+   if v == nil then return 0.9 end
+   if not is_finite(v) or v < 0 or v >= 1 then
+      fail(where, "field 'discount' must be a number in [0, 1) (got %s)", show(v))
+   end
+   return v
+end
+
 M._check = { fail = fail, fields = check_fields, number = opt_number, int = opt_int, show = show }
 
 -- ---------------------------------------------------------- matrix games
@@ -254,11 +263,7 @@ function M.game(def)
          if grid[k] == nil then fail(where, "field 'grid.%s' is missing", k) end
       end
    end
-   local discount = def.discount
-   if discount == nil then discount = 0.9 end
-   if not is_finite(discount) or discount < 0 or discount >= 1 then
-      fail(where, "field 'discount' must be a number in [0, 1) (got %s)", show(discount))
-   end
+   local discount = check_discount(def.discount, where)
    local reward = def.reward
    local builtin, param
    if type(reward) == "table" and type(reward.builtin) == "string" then
@@ -447,11 +452,7 @@ function M.markov(def)
       fail(where, "field 'actions' must be { na, nb } with integers in [1, 1024] (got %s)",
            type(act) == "table" and fmt("{ %s, %s }", show(act[1]), show(act[2])) or show(act))
    end
-   local discount = def.discount
-   if discount == nil then discount = 0.9 end
-   if not is_finite(discount) or discount < 0 or discount >= 1 then
-      fail(where, "field 'discount' must be a number in [0, 1) (got %s)", show(discount))
-   end
+   local discount = check_discount(def.discount, where)
    if type(def.transition) ~= "function" then fail(where, "field 'transition' must be a function(s, a, b) (got %s)", show(def.transition)) end
    if type(def.reward) ~= "function" then fail(where, "field 'reward' must be a function(s, a, b) (got %s)", show(def.reward)) end
    local g = core.markov(math.tointeger(n), math.tointeger(act[1]), math.tointeger(act[2]), discount,

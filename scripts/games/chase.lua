@@ -9,15 +9,9 @@
 -- value-function slices at theta = 0 and 180 degrees (SVG and PNG).
 -- --quick uses a coarse grid (for a fast look; not the paper's).
 
--- Bootstrap: find rivals next to this script when it is not installed.
-if not pcall(require, "rivals") then
-   local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
-   local root = here .. "/../.."
-   package.path = root .. "/lua/?.lua;" .. root .. "/lua/?/init.lua;" .. package.path
-   package.cpath = (os.getenv("RIVALS_BUILD") or (root .. "/build")) .. "/?.so;" .. package.cpath
-end
+local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+if not pcall(require, "rivals") then dofile(here .. "/../bootstrap.lua") end -- this checkout's rivals
 local rivals = require("rivals")
-local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
 local C = dofile(here .. "/common.lua")
 local fmt = string.format
 

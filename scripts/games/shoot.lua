@@ -10,15 +10,9 @@
 -- and value slices.  Bullets: 8 m/s, 12 m range, hit radius 0.3 m, one shot
 -- per character every 1.5 s; the scene ends when one team is down.
 
--- Bootstrap: find rivals next to this script when it is not installed.
-if not pcall(require, "rivals") then
-   local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
-   local root = here .. "/../.."
-   package.path = root .. "/lua/?.lua;" .. root .. "/lua/?/init.lua;" .. package.path
-   package.cpath = (os.getenv("RIVALS_BUILD") or (root .. "/build")) .. "/?.so;" .. package.cpath
-end
+local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+if not pcall(require, "rivals") then dofile(here .. "/../bootstrap.lua") end -- this checkout's rivals
 local rivals = require("rivals")
-local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
 local C = dofile(here .. "/common.lua")
 local fmt = string.format
 

@@ -8,15 +8,9 @@
 -- a 1-on-1 scene and a 1-breaker-vs-4-keepers scene (JSON, SVG, BVH when the
 -- sets come from clips), value slices, and the keepers' distance error.
 
--- Bootstrap: find rivals next to this script when it is not installed.
-if not pcall(require, "rivals") then
-   local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
-   local root = here .. "/../.."
-   package.path = root .. "/lua/?.lua;" .. root .. "/lua/?/init.lua;" .. package.path
-   package.cpath = (os.getenv("RIVALS_BUILD") or (root .. "/build")) .. "/?.so;" .. package.cpath
-end
+local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+if not pcall(require, "rivals") then dofile(here .. "/../bootstrap.lua") end -- this checkout's rivals
 local rivals = require("rivals")
-local here = debug.getinfo(1, "S").source:gsub("^@", ""):match("^(.*)/[^/]*$") or "."
 local C = dofile(here .. "/common.lua")
 local fmt = string.format
 

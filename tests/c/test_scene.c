@@ -128,7 +128,7 @@ static void test_spatial(void)
         for (int q = 0; q < 300; q++) {
             double qx = 1.5 * spread * (rv_rng_uniform(&r) - 0.5);
             double qy = 1.5 * spread * (rv_rng_uniform(&r) - 0.5);
-            if (q == 0) qx = x[3], qy = y[3];
+            if (q == 0 && n > 4) qx = x[3], qy = y[3];
             double rad = 10 * rv_rng_uniform(&r);
             int m = rv_spatial_within(&sp, qx, qy, rad, out), k = 0, sorted = 1;
             for (int i = 0; i < m - 1; i++) sorted &= out[i] < out[i + 1];

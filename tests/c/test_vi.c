@@ -407,10 +407,12 @@ static void test_pose_engine(void)
         rv_model_free(m1);
     }
 
-    /* every scheme and solver reaches the same fixed point */
+    /* every scheme and solver reaches the same fixed point (GLPK's plain
+     * value iteration is slow: its iterates are checked below instead) */
     rv_model *ref = train(g, RV_SCHEME_VI, RV_SOLVER_FAST, 0, 0, 1e-12);
     double gamma = 0.9, tol = 1e-7;
     for (int variant = 0; variant < 8; variant++) {
+        if ((variant & 3) == 3) continue;
         rv_model *m = train(g, variant & 1 ? RV_SCHEME_VI : RV_SCHEME_PI,
                             variant & 2 ? RV_SOLVER_GLPK : RV_SOLVER_FAST, 0, variant & 4, tol);
         const rv_train_info *i = rv_model_info(m);
@@ -424,9 +426,14 @@ static void test_pose_engine(void)
         CHECK(i->lp.solves == (long)i->sweeps * n);
         rv_model_free(m);
     }
-    /* the fast and GLPK solvers give the same iterates */
-    rv_model *f = train(g, RV_SCHEME_VI, RV_SOLVER_FAST, 0, 0, 1e-6);
-    rv_model *q = train(g, RV_SCHEME_VI, RV_SOLVER_GLPK, 0, 0, 1e-6);
+    /* the fast and GLPK solvers give the same iterates (30 sweeps of plain
+     * value iteration; tolerance 0 never stops them early) */
+    rv_train_opts oi;
+    rv_train_opts_init(&oi);
+    oi.scheme = RV_SCHEME_VI, oi.tolerance = 0, oi.max_sweeps = 30;
+    rv_model *f = rv_posegame_train(g, &oi, &err);
+    oi.solver = RV_SOLVER_GLPK;
+    rv_model *q = rv_posegame_train(g, &oi, &err);
     double diff = 0;
     for (long c = 0; c < n; c++)
         diff = fmax(diff, fabs(rv_model_values(f)[c] - rv_model_values(q)[c]));

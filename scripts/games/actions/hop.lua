@@ -11,11 +11,8 @@
 -- is a single hop from standing and loops worse.)  Without the mocap folder:
 -- procedural hops with the measured length (and a note).
 
-if not pcall(require, "rivals") then -- not installed: use the checkout's lua/ and build/
-   local dir = (debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or ".") .. "/../../.."
-   package.path = dir .. "/lua/?.lua;" .. dir .. "/lua/?/init.lua;" .. package.path
-   package.cpath = (os.getenv("RIVALS_BUILD") or dir .. "/build") .. "/?.so;" .. package.cpath
-end
+local here = debug.getinfo(1, "S").source:match("^@(.*)/[^/]*$") or "."
+if not pcall(require, "rivals") then dofile(here .. "/../../bootstrap.lua") end -- this checkout's rivals
 local rivals = require("rivals")
 local clip = require("rivals.clip")
 
