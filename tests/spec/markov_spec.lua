@@ -149,6 +149,24 @@ describe("rivals.markov", function()
                      err(base { transition = function() error("nope") end }))
    end)
 
+   it("solves Littman's soccer, whose values are antisymmetric under the mirror image", function()
+      local root = os.getenv("RIVALS_ROOT") or "."
+      local soccer = assert(loadfile(root .. "/examples/soccer.lua"))("--lib")
+      local g = soccer.game(0.9)
+      local m = g:train { tolerance = 1e-11 }
+      local glpk = g:train { tolerance = 1e-11, solver = "glpk" }
+      local mixed = 0
+      for s = 1, #soccer.states do
+         local v = m:value(s)
+         assert.is_true(v >= -1 and v <= 1)
+         assert.is_true(abs(v + m:value(soccer.mirror(s))) < 1e-9, "state " .. s)
+         assert.is_true(abs(v - glpk:value(s)) < 1e-9)
+         local _, pA = m:strategy(s)
+         if math.max(table.unpack(pA)) < 0.99 then mixed = mixed + 1 end
+      end
+      assert.is_true(mixed > 0) -- some states call for mixing
+   end)
+
    it("rejects bad states and options", function()
       local g = rivals.markov { states = 2, actions = { 1, 1 }, transition = function() return {} end,
                                 reward = function() return 1 end }
