@@ -82,7 +82,10 @@ typedef struct rv_mg_stats {
 
 /* A solver with its workspace for games up to max_n x max_m: no allocation
  * happens in rv_mg_solve.  A GLPK solver must be used and freed on the thread
- * that created it (GLPK keeps per-thread state). */
+ * that created it (GLPK keeps per-thread state).  Around each GLPK call the
+ * solver installs its own error and terminal hooks and resets them to none
+ * afterwards (GLPK cannot report a host's hooks to restore them); after a GLPK
+ * error it must free the thread's GLPK environment, as GLPK requires. */
 typedef struct rv_mg rv_mg;
 
 rv_mg *rv_mg_new(rv_solver kind, int max_n, int max_m, rv_error *err);
