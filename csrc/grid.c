@@ -25,12 +25,15 @@ int rv_grid_check(const rv_grid *g, rv_error *err)
     double cells = (double)g->nx * g->ny * g->ntheta;
     if (cells > (double)RV_GRID_MAX_CELLS)
         return rv_seterr(err, RV_ENOMEM,
-                         "grid of %d x %d x %d = %.0f cells exceeds the limit of %ld cells",
-                         g->nx, g->ny, g->ntheta, cells, (long)RV_GRID_MAX_CELLS);
+                         "grid of %d x %d x %d = %.0f cells exceeds the limit of %ld cells", g->nx,
+                         g->ny, g->ntheta, cells, (long)RV_GRID_MAX_CELLS);
     return RV_OK;
 }
 
-long rv_grid_cells(const rv_grid *g) { return (long)g->nx * g->ny * g->ntheta; }
+long rv_grid_cells(const rv_grid *g)
+{
+    return (long)g->nx * g->ny * g->ntheta;
+}
 
 long rv_grid_index(const rv_grid *g, int i, int j, int k)
 {

@@ -137,8 +137,8 @@ static int progress_cb(void *ud, const rv_train_info *info)
 {
     progress_ctx *p = ud;
     if (p->print) {
-        fprintf(stderr, "\rrivals: sweep %d (+%d eval) residual %.3e elapsed %.2fs   ", info->sweeps,
-                info->eval_sweeps, info->residual, info->train_seconds);
+        fprintf(stderr, "\rrivals: sweep %d (+%d eval) residual %.3e elapsed %.2fs   ",
+                info->sweeps, info->eval_sweeps, info->residual, info->train_seconds);
         fflush(stderr);
         p->last = info->train_seconds;
         return 0;
@@ -175,7 +175,8 @@ static void check_train_opts(lua_State *L, int idx, rv_train_opts *o, progress_c
     else if (strcmp(solver, "glpk") == 0)
         o->solver = RV_SOLVER_GLPK;
     else
-        rvl_errorf(L, "%s: field 'solver' must be \"fast\" or \"glpk\" (got \"%s\")", where, solver);
+        rvl_errorf(L, "%s: field 'solver' must be \"fast\" or \"glpk\" (got \"%s\")", where,
+                   solver);
     const char *scheme = rvl_opt_string(L, idx, "scheme", "pi", where);
     if (strcmp(scheme, "pi") == 0)
         o->scheme = RV_SCHEME_PI;
@@ -299,8 +300,8 @@ static int posegame_gc(lua_State *L)
 
 /* Reads an action set description {name=, duration=, moves={{dx,dy,dtheta}..},
  * names={...}} into def; strings stay owned by the Lua table. */
-static void read_set(lua_State *L, int idx, rv_actionset_def *s, rv_move *moves,
-                     const char **names, const char *where)
+static void read_set(lua_State *L, int idx, rv_actionset_def *s, rv_move *moves, const char **names,
+                     const char *where)
 {
     luaL_checktype(L, idx, LUA_TTABLE);
     s->name = rvl_opt_string(L, idx, "name", NULL, where);
@@ -308,8 +309,8 @@ static void read_set(lua_State *L, int idx, rv_actionset_def *s, rv_move *moves,
     lua_getfield(L, idx, "moves");
     if (!lua_istable(L, -1)) rvl_errorf(L, "%s: action set has no moves", where);
     lua_Integer n = luaL_len(L, -1);
-    if (n < 1 || n > 64) rvl_errorf(L, "%s: an action set needs 1 to 64 actions (got %d)", where,
-                                    (int)n);
+    if (n < 1 || n > 64)
+        rvl_errorf(L, "%s: an action set needs 1 to 64 actions (got %d)", where, (int)n);
     s->n = (int)n;
     for (int i = 0; i < n; i++) {
         lua_rawgeti(L, -1, i + 1);
@@ -759,8 +760,8 @@ static int l_markov(lua_State *L)
                                       where, (int)s, (int)a, (int)b, luaL_typename(L, t));
                 lua_Integer k = luaL_len(L, t);
                 if (k < 0 || k > 1000000)
-                    return rvl_errorf(L, "%s: transition(%d, %d, %d) returned %d successors",
-                                      where, (int)s, (int)a, (int)b, (int)k);
+                    return rvl_errorf(L, "%s: transition(%d, %d, %d) returned %d successors", where,
+                                      (int)s, (int)a, (int)b, (int)k);
                 if ((size_t)k > cap || !succ) {
                     while ((size_t)k > cap) cap *= 2;
                     void *p = lua_newuserdatauv(L, cap * (sizeof(long) + sizeof(double)), 0);
@@ -841,7 +842,8 @@ static long check_mstate(lua_State *L, rv_markov_model *m)
 {
     lua_Integer s = luaL_checkinteger(L, 2);
     long n = rv_markov_model_states(m);
-    if (s < 1 || s > n) rvl_errorf(L, "rivals.markov: state %d is out of range 1..%d", (int)s, (int)n);
+    if (s < 1 || s > n)
+        rvl_errorf(L, "rivals.markov: state %d is out of range 1..%d", (int)s, (int)n);
     return (long)s - 1;
 }
 
@@ -877,7 +879,10 @@ static int l_mmodel_info(lua_State *L)
 
 /* ------------------------------------------------------------------ RNG */
 
-static rv_rng *check_rng(lua_State *L) { return luaL_checkudata(L, 1, RNG); }
+static rv_rng *check_rng(lua_State *L)
+{
+    return luaL_checkudata(L, 1, RNG);
+}
 
 /* core.rng(seed) */
 static int l_rng(lua_State *L)
@@ -1015,7 +1020,8 @@ static int l_grid_centre(lua_State *L)
 {
     rv_grid g = check_grid(L, 1);
     lua_Integer c = luaL_checkinteger(L, 2);
-    if (c < 1 || c > rv_grid_cells(&g)) return rvl_errorf(L, "rivals.grid: cell %d out of range", (int)c);
+    if (c < 1 || c > rv_grid_cells(&g))
+        return rvl_errorf(L, "rivals.grid: cell %d out of range", (int)c);
     rv_pose s = rv_grid_centre(&g, (long)c - 1);
     lua_pushnumber(L, s.x);
     lua_pushnumber(L, s.y);
@@ -1043,29 +1049,6 @@ static int l_grid_interp(lua_State *L)
 
 /* ------------------------------------------------------------ register */
 
-/* Makes a class; its method table is also stored as classes[name] in the
- * module table (at index -2 on entry) so that lua/rivals can extend it. */
-static void new_class(lua_State *L, const char *name, const luaL_Reg *methods, lua_CFunction gc)
-{
-    luaL_newmetatable(L, name);
-    lua_pushcfunction(L, gc);
-    lua_setfield(L, -2, "__gc");
-    lua_pushcfunction(L, gc);
-    lua_setfield(L, -2, "__close");
-    lua_newtable(L);
-    luaL_setfuncs(L, methods, 0);
-    lua_pushcfunction(L, gc);
-    lua_setfield(L, -2, "close");
-    lua_getfield(L, -3, "classes");
-    lua_pushvalue(L, -2);
-    lua_setfield(L, -2, name);
-    lua_pop(L, 1);
-    lua_setfield(L, -2, "__index");
-    lua_pushstring(L, name);
-    lua_setfield(L, -2, "__name");
-    lua_pop(L, 1);
-}
-
 static int noop_gc(lua_State *L)
 {
     (void)L;
@@ -1074,33 +1057,28 @@ static int noop_gc(lua_State *L)
 
 void rvl_open_model(lua_State *L)
 {
-    static const luaL_Reg pg[] = {{"compile", l_posegame_compile},
-                                  {"train", l_posegame_train},
-                                  {NULL, NULL}};
-    static const luaL_Reg model[] = {{"value", l_model_value},         {"strategy", l_model_strategy},
-                                     {"info", l_model_info},           {"def", l_model_def},
-                                     {"cell_values", l_model_values},  {"save", l_model_save},
-                                     {"set_reward", l_model_set_reward}, {NULL, NULL}};
+    static const luaL_Reg pg[] = {
+        {"compile", l_posegame_compile}, {"train", l_posegame_train}, {NULL, NULL}};
+    static const luaL_Reg model[] = {{"value", l_model_value},
+                                     {"strategy", l_model_strategy},
+                                     {"info", l_model_info},
+                                     {"def", l_model_def},
+                                     {"cell_values", l_model_values},
+                                     {"save", l_model_save},
+                                     {"set_reward", l_model_set_reward},
+                                     {NULL, NULL}};
     static const luaL_Reg mk[] = {{"train", l_markov_train}, {NULL, NULL}};
     static const luaL_Reg mm[] = {{"value", l_mmodel_value},
                                   {"strategy", l_mmodel_strategy},
                                   {"info", l_mmodel_info},
                                   {NULL, NULL}};
-    static const luaL_Reg rng[] = {{"uniform", l_rng_uniform},
-                                   {"pick", l_rng_pick},
-                                   {"seed", l_rng_seed},
-                                   {NULL, NULL}};
-    if (lua_getfield(L, -1, "classes") != LUA_TTABLE) {
-        lua_pop(L, 1);
-        lua_newtable(L);
-        lua_setfield(L, -2, "classes");
-    } else
-        lua_pop(L, 1);
-    new_class(L, POSEGAME, pg, posegame_gc);
-    new_class(L, MODEL, model, model_gc);
-    new_class(L, MARKOV, mk, markov_gc);
-    new_class(L, MMODEL, mm, mmodel_gc);
-    new_class(L, RNG, rng, noop_gc);
+    static const luaL_Reg rng[] = {
+        {"uniform", l_rng_uniform}, {"pick", l_rng_pick}, {"seed", l_rng_seed}, {NULL, NULL}};
+    rvl_new_class(L, POSEGAME, pg, posegame_gc);
+    rvl_new_class(L, MODEL, model, model_gc);
+    rvl_new_class(L, MARKOV, mk, markov_gc);
+    rvl_new_class(L, MMODEL, mm, mmodel_gc);
+    rvl_new_class(L, RNG, rng, noop_gc);
     static const luaL_Reg fns[] = {{"posegame", l_posegame},
                                    {"posegame_estimate", l_posegame_estimate},
                                    {"load", l_load},

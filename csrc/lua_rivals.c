@@ -90,9 +90,33 @@ const char *rvl_opt_string(lua_State *L, int idx, const char *key, const char *d
     return v;
 }
 
+/* See rvl.h.  Stack on entry: ..., module. */
+void rvl_new_class(lua_State *L, const char *name, const luaL_Reg *methods, lua_CFunction gc)
+{
+    luaL_newmetatable(L, name);
+    lua_pushcfunction(L, gc);
+    lua_setfield(L, -2, "__gc");
+    lua_pushcfunction(L, gc);
+    lua_setfield(L, -2, "__close");
+    lua_newtable(L);
+    luaL_setfuncs(L, methods, 0);
+    lua_pushcfunction(L, gc);
+    lua_setfield(L, -2, "close");
+    lua_getfield(L, -3, "classes");
+    lua_pushvalue(L, -2);
+    lua_setfield(L, -2, name);
+    lua_pop(L, 1);
+    lua_setfield(L, -2, "__index");
+    lua_pushstring(L, name);
+    lua_setfield(L, -2, "__name");
+    lua_pop(L, 1);
+}
+
 int luaopen_rivals_core(lua_State *L)
 {
     lua_newtable(L);
+    lua_newtable(L);
+    lua_setfield(L, -2, "classes");
     lua_pushliteral(L, RV_VERSION);
     lua_setfield(L, -2, "version");
     rvl_open_solver(L);

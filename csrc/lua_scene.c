@@ -576,15 +576,7 @@ void rvl_open_scene(lua_State *L)
                                        {"stats", l_stats},
                                        {"close", scene_gc},
                                        {NULL, NULL}};
-    luaL_newmetatable(L, SCENE);
-    lua_pushcfunction(L, scene_gc);
-    lua_setfield(L, -2, "__gc");
-    lua_pushcfunction(L, scene_gc);
-    lua_setfield(L, -2, "__close");
-    lua_newtable(L);
-    luaL_setfuncs(L, methods, 0);
-    lua_setfield(L, -2, "__index");
-    lua_pop(L, 1);
+    rvl_new_class(L, SCENE, methods, scene_gc);
     static const luaL_Reg fns[] = {{"scene_new", l_scene_new},
                                    {"png_write", l_png_write},
                                    {"move_arc", l_move_arc},

@@ -55,8 +55,8 @@ rv_markov *rv_markov_new(long nstates, int na, int nb, double discount, rv_error
     }
     size_t rows;
     if (!rv_mul_size((size_t)nstates, (size_t)na * (size_t)nb, &rows) || rows > SIZE_MAX / 16) {
-        rv_seterr(err, RV_ENOMEM, "a game of %ld states and %d x %d actions is too large",
-                  nstates, na, nb);
+        rv_seterr(err, RV_ENOMEM, "a game of %ld states and %d x %d actions is too large", nstates,
+                  na, nb);
         return NULL;
     }
     rv_markov *g = calloc(1, sizeof *g);
@@ -70,12 +70,15 @@ rv_markov *rv_markov_new(long nstates, int na, int nb, double discount, rv_error
     return g;
 oom:
     release(g);
-    rv_seterr(err, RV_ENOMEM, "out of memory for a game of %ld states and %d x %d actions",
-              nstates, na, nb);
+    rv_seterr(err, RV_ENOMEM, "out of memory for a game of %ld states and %d x %d actions", nstates,
+              na, nb);
     return NULL;
 }
 
-void rv_markov_free(rv_markov *g) { release(g); }
+void rv_markov_free(rv_markov *g)
+{
+    release(g);
+}
 
 int rv_markov_add(rv_markov *g, long s, int a, int b, double reward, int nsucc, const long *succ,
                   const double *prob, rv_error *err)
@@ -217,12 +220,13 @@ rv_markov_model *rv_markov_train(const rv_markov *gc, const rv_train_opts *o, rv
     rv_markov *g = (rv_markov *)gc; /* only the reference count changes */
     if (g->next != g->nrows) {
         size_t n = g->next;
-        rv_seterr(err, RV_EINVAL, "the game is incomplete: state %zu, actions (%zu, %zu) is missing",
+        rv_seterr(err, RV_EINVAL,
+                  "the game is incomplete: state %zu, actions (%zu, %zu) is missing",
                   n / ((size_t)g->na * g->nb), (n / g->nb) % g->na, n % g->nb);
         return NULL;
     }
-    rv_vi_game vg = {g->ns, g->na, g->nb,   g->discount, (size_t)g->ns,    g,        mk_q,
-                     mk_q1, mk_eval, NULL, sizeof(mk_pentry), mk_pfill, mk_peval};
+    rv_vi_game vg = {g->ns, g->na,   g->nb, g->discount,       (size_t)g->ns, g,       mk_q,
+                     mk_q1, mk_eval, NULL,  sizeof(mk_pentry), mk_pfill,      mk_peval};
     rv_vi_result r;
     if (rv_vi_train(&vg, o, &r, err) != RV_OK) return NULL;
     rv_markov_model *m = calloc(1, sizeof *m);
@@ -246,9 +250,18 @@ void rv_markov_model_free(rv_markov_model *m)
     free(m);
 }
 
-long rv_markov_model_states(const rv_markov_model *m) { return m->game->ns; }
-double rv_markov_model_value(const rv_markov_model *m, long s) { return m->V[s]; }
-const rv_train_info *rv_markov_model_info(const rv_markov_model *m) { return &m->info; }
+long rv_markov_model_states(const rv_markov_model *m)
+{
+    return m->game->ns;
+}
+double rv_markov_model_value(const rv_markov_model *m, long s)
+{
+    return m->V[s];
+}
+const rv_train_info *rv_markov_model_info(const rv_markov_model *m)
+{
+    return &m->info;
+}
 
 int rv_markov_model_strategy(const rv_markov_model *m, long s, double *value, double *x, double *y,
                              rv_error *err)
@@ -260,8 +273,8 @@ int rv_markov_model_strategy(const rv_markov_model *m, long s, double *value, do
     double *Q = malloc(nab * sizeof(double));
     if (!Q) return rv_seterr(err, RV_ENOMEM, "out of memory");
     rv_vview V = {m->V, m->V, 0, 0};
-    rv_vi_game vg = {g->ns, g->na, g->nb, g->discount, (size_t)g->ns, (void *)g, mk_q, NULL,
-                     mk_eval, NULL, 0,    NULL,  NULL};
+    rv_vi_game vg = {g->ns, g->na,   g->nb, g->discount, (size_t)g->ns, (void *)g, mk_q,
+                     NULL,  mk_eval, NULL,  0,           NULL,          NULL};
     mk_q(&vg, s, &V, Q);
     int rc = rv_solve_matrix(RV_SOLVER_FAST, Q, g->na, g->nb, value, x, y, err);
     free(Q);

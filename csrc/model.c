@@ -11,8 +11,10 @@ double rv_reward_builtin(rv_builtin_reward kind, double param, rv_pose s, rv_pos
 {
     double d0 = hypot(s.x, s.y), d1 = hypot(s2.x, s2.y);
     switch (kind) {
-    case RV_REWARD_CHASE: return d0 - d1;
-    case RV_REWARD_SPRING: return fabs(d1 - param) - fabs(d0 - param);
+    case RV_REWARD_CHASE:
+        return d0 - d1;
+    case RV_REWARD_SPRING:
+        return fabs(d1 - param) - fabs(d0 - param);
     case RV_REWARD_SHOOT: {
         /* (1/|p'|)(cos(p', v1) + cos(p', v2)); |p'| floored at param (> 0)
          * so that the reward stays finite when the two meet */
@@ -20,7 +22,8 @@ double rv_reward_builtin(rv_builtin_reward kind, double param, rv_pose s, rv_pos
         if (r <= 0) r = 1e-9;
         return (s2.x + s2.x * cos(s2.th) + s2.y * sin(s2.th)) / (r * r);
     }
-    default: return 0;
+    default:
+        return 0;
     }
 }
 
@@ -32,19 +35,34 @@ void rv_model_free(rv_model *m)
     free(m);
 }
 
-const rv_posegame_def *rv_model_def(const rv_model *m) { return &m->game->def; }
-const rv_train_info *rv_model_info(const rv_model *m) { return &m->info; }
-long rv_model_cells(const rv_model *m) { return m->game->ns; }
-const double *rv_model_values(const rv_model *m) { return m->V; }
-const double *rv_model_rewards(const rv_model *m) { return m->game->R; }
+const rv_posegame_def *rv_model_def(const rv_model *m)
+{
+    return &m->game->def;
+}
+const rv_train_info *rv_model_info(const rv_model *m)
+{
+    return &m->info;
+}
+long rv_model_cells(const rv_model *m)
+{
+    return m->game->ns;
+}
+const double *rv_model_values(const rv_model *m)
+{
+    return m->V;
+}
+const double *rv_model_rewards(const rv_model *m)
+{
+    return m->game->R;
+}
 
 double rv_model_value(const rv_model *m, rv_pose s)
 {
     return rv_grid_interp(&m->game->def.grid, m->V, s);
 }
 
-int rv_model_strategy(const rv_model *m, rv_pose s, rv_reward_fn fn, void *ud, rv_mg *mg,
-                      double *Q, double *value, double *x, double *y, rv_error *err)
+int rv_model_strategy(const rv_model *m, rv_pose s, rv_reward_fn fn, void *ud, rv_mg *mg, double *Q,
+                      double *value, double *x, double *y, rv_error *err)
 {
     const rv_posegame *g = m->game;
     const int na = g->def.a.n, nb = g->def.b.n;

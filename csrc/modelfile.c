@@ -462,8 +462,9 @@ rv_model *rv_model_load(const char *path, rv_error *err)
     }
     uint32_t version = get32(hdr + 8), kind = get32(hdr + 12);
     if (version != FORMAT_VERSION) {
-        rv_seterr(err, RV_EFORMAT, "'%s' has model format version %u; this library reads version %u",
-                  path, version, FORMAT_VERSION);
+        rv_seterr(err, RV_EFORMAT,
+                  "'%s' has model format version %u; this library reads version %u", path, version,
+                  FORMAT_VERSION);
         goto fail;
     }
     if (kind != KIND_POSE) {

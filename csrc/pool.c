@@ -112,7 +112,10 @@ void rv_pool_free(rv_pool *p)
     free(p);
 }
 
-int rv_pool_threads(const rv_pool *p) { return p->n; }
+int rv_pool_threads(const rv_pool *p)
+{
+    return p->n;
+}
 
 static void start_job(rv_pool *p)
 {

@@ -56,7 +56,8 @@ static int check_def(const rv_posegame_def *d, rv_error *err)
     if (d->builtin < RV_REWARD_NONE || d->builtin > RV_REWARD_SHOOT)
         return rv_seterr(err, RV_EINVAL, "unknown builtin reward %d", (int)d->builtin);
     if (!isfinite(d->builtin_param) || d->builtin_param < 0)
-        return rv_seterr(err, RV_EINVAL, "builtin reward parameter must be finite and >= 0 (got %g)",
+        return rv_seterr(err, RV_EINVAL,
+                         "builtin reward parameter must be finite and >= 0 (got %g)",
                          d->builtin_param);
     return RV_OK;
 }
@@ -167,12 +168,14 @@ void rv_posegame_release(rv_posegame *g)
     free(g);
 }
 
-void rv_posegame_free(rv_posegame *g) { rv_posegame_release(g); }
+void rv_posegame_free(rv_posegame *g)
+{
+    rv_posegame_release(g);
+}
 
 const char *rv_posegame_action_name(const rv_posegame *g, int side, int a, char *buf, size_t len)
 {
-    snprintf(buf, len, "%s.%s", side ? g->name_b : g->name_a,
-             side ? g->names_b[a] : g->names_a[a]);
+    snprintf(buf, len, "%s.%s", side ? g->name_b : g->name_a, side ? g->names_b[a] : g->names_a[a]);
     return buf;
 }
 
@@ -188,10 +191,10 @@ rv_pose rv_posegame_next(const rv_posegame *g, rv_pose s, int a, int b)
  * bit-identical to rv_posegame_next at the cell centre. */
 typedef struct slice_walk {
     const rv_posegame *g;
-    double th;                 /* theta_k */
-    double bx[64], by[64];     /* Rot(theta_k) dB */
-    double ca[64], sa[64];     /* cos, sin of dthA */
-    double th2[64 * 64];       /* theta' per (a, b) */
+    double th;             /* theta_k */
+    double bx[64], by[64]; /* Rot(theta_k) dB */
+    double ca[64], sa[64]; /* cos, sin of dthA */
+    double th2[64 * 64];   /* theta' per (a, b) */
 } slice_walk;
 
 static void slice_init(slice_walk *w, const rv_posegame *g, int k)
@@ -208,10 +211,9 @@ static void slice_init(slice_walk *w, const rv_posegame *g, int k)
     for (int a = 0; a < na; a++) {
         w->ca[a] = cos(g->moves_a[a].dth), w->sa[a] = sin(g->moves_a[a].dth);
         for (int b = 0; b < nb; b++)
-            w->th2[a * nb + b] =
-                g->def.transition == RV_TRANSITION_PAPER
-                    ? rv_wrap_2pi(w->th - g->moves_a[a].dth + g->moves_b[b].dth)
-                    : rv_wrap_2pi((w->th + g->moves_b[b].dth) - g->moves_a[a].dth);
+            w->th2[a * nb + b] = g->def.transition == RV_TRANSITION_PAPER
+                                     ? rv_wrap_2pi(w->th - g->moves_a[a].dth + g->moves_b[b].dth)
+                                     : rv_wrap_2pi((w->th + g->moves_b[b].dth) - g->moves_a[a].dth);
     }
 }
 
@@ -282,13 +284,12 @@ int rv_posegame_compile(rv_posegame *g, rv_reward_fn fn, void *ud, rv_error *err
                             if (frc != RV_OK) {
                                 char an[160], bn[160];
                                 g->compiled = 0;
-                                rc = rv_seterr(err, frc,
-                                               "reward failed at state (x=%.6g, y=%.6g, "
-                                               "theta=%.6g), actions %s/%s: %s",
-                                               s.x, s.y, s.th,
-                                               rv_posegame_action_name(g, 0, a, an, sizeof an),
-                                               rv_posegame_action_name(g, 1, b, bn, sizeof bn),
-                                               e.msg);
+                                rc = rv_seterr(
+                                    err, frc,
+                                    "reward failed at state (x=%.6g, y=%.6g, "
+                                    "theta=%.6g), actions %s/%s: %s",
+                                    s.x, s.y, s.th, rv_posegame_action_name(g, 0, a, an, sizeof an),
+                                    rv_posegame_action_name(g, 1, b, bn, sizeof bn), e.msg);
                                 break;
                             }
                         } else
@@ -471,7 +472,10 @@ static double pose_eval(const rv_vi_game *vg, long s, const rv_vview *V, const d
     return v;
 }
 
-static void pose_sync(const rv_vi_game *vg, double *V) { rv_posegame_sync(vg->data, V); }
+static void pose_sync(const rv_vi_game *vg, double *V)
+{
+    rv_posegame_sync(vg->data, V);
+}
 
 /* A compiled policy entry: one supported pair's stencil and its weight
  * discount * x[a] * y[b]. */
@@ -525,9 +529,9 @@ rv_model *rv_posegame_train(rv_posegame *g, const rv_train_opts *o, rv_error *er
         return NULL;
     }
     if (build_stencils(g, o ? o->threads : 0, err)) return NULL;
-    rv_vi_game vg = {g->ns,     g->def.a.n, g->def.b.n, g->def.discount,     g->vsize,
-                     g,         pose_q,     pose_q1,    pose_eval,           pose_sync,
-                     sizeof(pose_pentry), pose_pfill, pose_peval};
+    rv_vi_game vg = {
+        g->ns,   g->def.a.n, g->def.b.n, g->def.discount,     g->vsize,   g,         pose_q,
+        pose_q1, pose_eval,  pose_sync,  sizeof(pose_pentry), pose_pfill, pose_peval};
     rv_train_opts dflt;
     if (!o) rv_train_opts_init(&dflt), o = &dflt;
     if (o->v0) {
@@ -551,5 +555,11 @@ rv_model *rv_posegame_train(rv_posegame *g, const rv_train_opts *o, rv_error *er
     return m;
 }
 
-const rv_posegame_def *rv_posegame_get_def(const rv_posegame *g) { return &g->def; }
-double rv_posegame_compile_seconds(const rv_posegame *g) { return g->compile_seconds; }
+const rv_posegame_def *rv_posegame_get_def(const rv_posegame *g)
+{
+    return &g->def;
+}
+double rv_posegame_compile_seconds(const rv_posegame *g)
+{
+    return g->compile_seconds;
+}

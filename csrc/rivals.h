@@ -73,11 +73,11 @@ typedef struct rv_mg_hint {
 /* How each solve was settled (counters add up over calls). */
 typedef struct rv_mg_stats {
     long solves;
-    long pure;     /* saddle point found by the O(nm) check */
-    long support;  /* warm support verified by a small linear solve */
-    long simplex;  /* dense tableau simplex */
-    long glpk;     /* GLPK simplex (the glpk solver, or the fast solver's fallback) */
-    long exact;    /* GLPK's exact rational simplex, after a failed check */
+    long pure;    /* saddle point found by the O(nm) check */
+    long support; /* warm support verified by a small linear solve */
+    long simplex; /* dense tableau simplex */
+    long glpk;    /* GLPK simplex (the glpk solver, or the fast solver's fallback) */
+    long exact;   /* GLPK's exact rational simplex, after a failed check */
 } rv_mg_stats;
 
 /* A solver with its workspace for games up to max_n x max_m: no allocation
@@ -179,11 +179,11 @@ typedef enum rv_scheme {
 } rv_scheme;
 
 typedef struct rv_train_info {
-    int sweeps;        /* Bellman sweeps (one matrix game per state each) */
-    int eval_sweeps;   /* policy-evaluation sweeps (no LP), PI only */
-    int fallbacks;     /* PI steps rejected by the safeguard (VI step taken) */
-    double residual;   /* max_s |V_{k+1}(s) - V_k(s)| of the last sweep */
-    int converged;     /* residual <= tolerance */
+    int sweeps;      /* Bellman sweeps (one matrix game per state each) */
+    int eval_sweeps; /* policy-evaluation sweeps (no LP), PI only */
+    int fallbacks;   /* PI steps rejected by the safeguard (VI step taken) */
+    double residual; /* max_s |V_{k+1}(s) - V_k(s)| of the last sweep */
+    int converged;   /* residual <= tolerance */
     double tolerance;
     double train_seconds;
     double compile_seconds; /* reward table (set by whoever compiled it) */
@@ -201,14 +201,14 @@ typedef struct rv_train_info {
 typedef int (*rv_progress_fn)(void *ud, const rv_train_info *info);
 
 typedef struct rv_train_opts {
-    double tolerance;   /* default 1e-6 */
-    int max_sweeps;     /* Bellman sweeps, default 1000 */
-    int threads;        /* 0 = every core */
-    rv_solver solver;   /* default RV_SOLVER_FAST */
-    rv_scheme scheme;   /* default RV_SCHEME_PI */
-    int gauss_seidel;   /* in-place sweeps (default 0: Jacobi) */
-    int eval_sweeps;    /* max evaluation sweeps per PI step, default 50 */
-    const double *v0;   /* initial values (one per state) or NULL for 0 */
+    double tolerance; /* default 1e-6 */
+    int max_sweeps;   /* Bellman sweeps, default 1000 */
+    int threads;      /* 0 = every core */
+    rv_solver solver; /* default RV_SOLVER_FAST */
+    rv_scheme scheme; /* default RV_SCHEME_PI */
+    int gauss_seidel; /* in-place sweeps (default 0: Jacobi) */
+    int eval_sweeps;  /* max evaluation sweeps per PI step, default 50 */
+    const double *v0; /* initial values (one per state) or NULL for 0 */
     rv_progress_fn progress;
     void *progress_ud;
 } rv_train_opts;
@@ -318,8 +318,8 @@ const double *rv_model_rewards(const rv_model *m);
  * fn (if not NULL), else the builtin reward, else the stored reward table
  * interpolated at s.  mg must hold na x nb games (NULL: a temporary one).
  * Writes Q (may be NULL), value, x[na] (A's strategy), y[nb] (B's). */
-int rv_model_strategy(const rv_model *m, rv_pose s, rv_reward_fn fn, void *ud, rv_mg *mg,
-                      double *Q, double *value, double *x, double *y, rv_error *err);
+int rv_model_strategy(const rv_model *m, rv_pose s, rv_reward_fn fn, void *ud, rv_mg *mg, double *Q,
+                      double *value, double *x, double *y, rv_error *err);
 
 /* Model files (zlib-compressed, versioned, checksummed).  Saving writes a
  * temporary file next to path and renames it.  with_rewards: store the reward

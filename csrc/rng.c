@@ -12,7 +12,10 @@ static uint64_t splitmix64(uint64_t *x)
     return z ^ (z >> 31);
 }
 
-static inline uint64_t rotl(uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+static inline uint64_t rotl(uint64_t x, int k)
+{
+    return (x << k) | (x >> (64 - k));
+}
 
 void rv_rng_seed(rv_rng *r, uint64_t seed)
 {
@@ -33,7 +36,10 @@ uint64_t rv_rng_next(rv_rng *r)
     return out;
 }
 
-double rv_rng_uniform(rv_rng *r) { return (double)(rv_rng_next(r) >> 11) * 0x1.0p-53; }
+double rv_rng_uniform(rv_rng *r)
+{
+    return (double)(rv_rng_next(r) >> 11) * 0x1.0p-53;
+}
 
 int rv_rng_pick(rv_rng *r, const double *p, int n)
 {

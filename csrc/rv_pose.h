@@ -19,15 +19,15 @@ typedef struct rv_stencil {
 #define RV_FIX_ONE 4294967296.0 /* 2^32 */
 
 struct rv_posegame {
-    int refs; /* the game and every model trained from it */
+    int refs;            /* the game and every model trained from it */
     rv_posegame_def def; /* strings and moves below are owned copies */
     char *name, *name_a, *name_b;
     char **names_a, **names_b;
     rv_move *moves_a, *moves_b;
-    long ns;       /* cells */
-    size_t vsize;  /* values array length: cells + theta ghost slice + padding */
-    double *R;     /* ns * na * nb rewards, or NULL */
-    int compiled;  /* R filled */
+    long ns;      /* cells */
+    size_t vsize; /* values array length: cells + theta ghost slice + padding */
+    double *R;    /* ns * na * nb rewards, or NULL */
+    int compiled; /* R filled */
     double compile_seconds;
     rv_stencil *st; /* ns * na * nb, built on first training */
     double *tt;     /* ntheta * na * nb theta fractions */

@@ -52,6 +52,12 @@ rv_model *rvl_check_model(lua_State *L, int idx);
  * the two state tables (5 values), fills c and returns 1; else returns 0. */
 int rvl_model_reward(lua_State *L, int idx, rvl_reward *c);
 
+/* Makes a userdata class: a metatable `name` with __gc and __close (both
+ * gc), __name, and __index = the methods plus close.  The method table is
+ * also stored as classes[name] in the module table (at index -1 on entry),
+ * so that lua/rivals can add methods written in Lua. */
+void rvl_new_class(lua_State *L, const char *name, const luaL_Reg *methods, lua_CFunction gc);
+
 /* Registration of each part's functions into the table at the top. */
 void rvl_open_solver(lua_State *L);
 void rvl_open_model(lua_State *L);

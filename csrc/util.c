@@ -11,15 +11,24 @@
 const char *rv_code_name(int code)
 {
     switch (code) {
-    case RV_OK: return "OK";
-    case RV_EINVAL: return "InvalidInput";
-    case RV_ENOMEM: return "OutOfMemory";
-    case RV_EIO: return "IOError";
-    case RV_EFORMAT: return "BadFile";
-    case RV_ESOLVER: return "SolverError";
-    case RV_ECALLBACK: return "CallbackError";
-    case RV_ECANCELED: return "Canceled";
-    default: return "UnknownError";
+    case RV_OK:
+        return "OK";
+    case RV_EINVAL:
+        return "InvalidInput";
+    case RV_ENOMEM:
+        return "OutOfMemory";
+    case RV_EIO:
+        return "IOError";
+    case RV_EFORMAT:
+        return "BadFile";
+    case RV_ESOLVER:
+        return "SolverError";
+    case RV_ECALLBACK:
+        return "CallbackError";
+    case RV_ECANCELED:
+        return "Canceled";
+    default:
+        return "UnknownError";
     }
 }
 

@@ -30,10 +30,10 @@ typedef struct vi_ctx {
     const rv_vi_game *g;
     const rv_train_opts *o;
     int nw;
-    rv_mg **mg;      /* one per worker */
-    double **Q;      /* one per worker, na * nb */
+    rv_mg **mg;       /* one per worker */
+    double **Q;       /* one per worker, na * nb */
     rv_mg_hint *hint; /* one per state */
-    double *strat;   /* x then y, per state */
+    double *strat;    /* x then y, per state */
     long nblocks;
     double *blockres; /* max |change| per block */
     /* the compiled policy of the last Bellman sweep (games with pfill) */
@@ -41,8 +41,8 @@ typedef struct vi_ctx {
     size_t *poff;     /* first entry of each state, nstates + 1 */
     double *rbar;     /* expected reward per state */
     unsigned char *pbuf;
-    size_t pcap;   /* entries pbuf holds */
-    int compiled;  /* pbuf matches c.strat */
+    size_t pcap;  /* entries pbuf holds */
+    int compiled; /* pbuf matches c.strat */
     /* the current sweep */
     sweep_kind kind;
     int gs;
@@ -380,16 +380,16 @@ int rv_vi_train(const rv_vi_game *g, const rv_train_opts *opts, rv_vi_result *ou
     /* V: current iterate, TV: its Bellman image (strategies in c.strat). */
     double *V = buf[0], *TV = buf[1], *E = buf[2], *F = buf[3];
     double t = rv_now();
-#define BELLMAN(src, dst, res)                                                               \
-    do {                                                                                     \
-        double t1 = rv_now();                                                                \
-        res = sweep(pool, &c, SWEEP_BELLMAN, src, dst);                                      \
-        info->lp_seconds += rv_now() - t1;                                                   \
-        info->sweeps++;                                                                      \
-        if (c.failed) {                                                                      \
-            rc = rv_seterr(err, c.err.code, "%s", c.err.msg);                                \
-            goto done;                                                                       \
-        }                                                                                    \
+#define BELLMAN(src, dst, res)                                                                     \
+    do {                                                                                           \
+        double t1 = rv_now();                                                                      \
+        res = sweep(pool, &c, SWEEP_BELLMAN, src, dst);                                            \
+        info->lp_seconds += rv_now() - t1;                                                         \
+        info->sweeps++;                                                                            \
+        if (c.failed) {                                                                            \
+            rc = rv_seterr(err, c.err.code, "%s", c.err.msg);                                      \
+            goto done;                                                                             \
+        }                                                                                          \
     } while (0)
     double res;
     (void)t;
@@ -450,8 +450,8 @@ int rv_vi_train(const rv_vi_game *g, const rv_train_opts *opts, rv_vi_result *ou
         info->lp.solves += c.shortcut[w], info->lp.pure += c.shortcut[w];
     }
     if (canceled) {
-        rc = rv_seterr(err, RV_ECANCELED, "training stopped by the progress callback after %d sweeps",
-                       info->sweeps);
+        rc = rv_seterr(err, RV_ECANCELED,
+                       "training stopped by the progress callback after %d sweeps", info->sweeps);
         goto done;
     }
     out->V = TV;

@@ -13,36 +13,36 @@
 
 static int rvt_passed, rvt_failed;
 
-#define CHECK(cond)                                                                        \
-    do {                                                                                   \
-        if (cond)                                                                          \
-            rvt_passed++;                                                                  \
-        else {                                                                             \
-            rvt_failed++;                                                                  \
-            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);       \
-        }                                                                                  \
+#define CHECK(cond)                                                                                \
+    do {                                                                                           \
+        if (cond)                                                                                  \
+            rvt_passed++;                                                                          \
+        else {                                                                                     \
+            rvt_failed++;                                                                          \
+            fprintf(stderr, "%s:%d: check failed: %s\n", __FILE__, __LINE__, #cond);               \
+        }                                                                                          \
     } while (0)
 
-#define CHECKF(cond, ...)                                                                  \
-    do {                                                                                   \
-        if (cond)                                                                          \
-            rvt_passed++;                                                                  \
-        else {                                                                             \
-            rvt_failed++;                                                                  \
-            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);       \
-            fprintf(stderr, __VA_ARGS__);                                                  \
-            fputc('\n', stderr);                                                           \
-        }                                                                                  \
+#define CHECKF(cond, ...)                                                                          \
+    do {                                                                                           \
+        if (cond)                                                                                  \
+            rvt_passed++;                                                                          \
+        else {                                                                                     \
+            rvt_failed++;                                                                          \
+            fprintf(stderr, "%s:%d: check failed: %s: ", __FILE__, __LINE__, #cond);               \
+            fprintf(stderr, __VA_ARGS__);                                                          \
+            fputc('\n', stderr);                                                                   \
+        }                                                                                          \
     } while (0)
 
-#define CHECK_NEAR(a, b, tol)                                                              \
-    do {                                                                                   \
-        double rvt_a = (a), rvt_b = (b);                                                   \
-        CHECKF(fabs(rvt_a - rvt_b) <= (tol), "%s = %.17g, %s = %.17g, tol %g", #a, rvt_a, \
-               #b, rvt_b, (double)(tol));                                                  \
+#define CHECK_NEAR(a, b, tol)                                                                      \
+    do {                                                                                           \
+        double rvt_a = (a), rvt_b = (b);                                                           \
+        CHECKF(fabs(rvt_a - rvt_b) <= (tol), "%s = %.17g, %s = %.17g, tol %g", #a, rvt_a, #b,      \
+               rvt_b, (double)(tol));                                                              \
     } while (0)
 
-#define CHECK_STR_HAS(s, sub)                                                              \
+#define CHECK_STR_HAS(s, sub)                                                                      \
     CHECKF(strstr((s), (sub)) != NULL, "\"%s\" does not contain \"%s\"", (s), (sub))
 
 static inline int rvt_finish(void)

@@ -10,9 +10,15 @@
 
 #define PI 3.14159265358979323846
 
-static double urand(rv_rng *r, double lo, double hi) { return lo + (hi - lo) * rv_rng_uniform(r); }
+static double urand(rv_rng *r, double lo, double hi)
+{
+    return lo + (hi - lo) * rv_rng_uniform(r);
+}
 
-static double angle_diff(double a, double b) { return fabs(rv_wrap_pi(a - b)); }
+static double angle_diff(double a, double b)
+{
+    return fabs(rv_wrap_pi(a - b));
+}
 
 static void test_wrap(void)
 {
@@ -97,9 +103,9 @@ static void test_grid_basics(void)
     CHECK_NEAR(c.x, 19.5, 1e-12);
     CHECK_NEAR(c.y, -17.5, 1e-12);
     CHECK_NEAR(c.th, 35 * 2 * PI / 36, 1e-12);
-    rv_grid bad[] = {{0, 4, 4, 4}, {-1, 4, 4, 4}, {NAN, 4, 4, 4}, {INFINITY, 4, 4, 4},
-                     {1, 1, 4, 4}, {1, 4, 0, 4}, {1, 4, 4, 0}, {1, 1 << 20, 4, 4},
-                     {1, 60000, 60000, 60000}};
+    rv_grid bad[] = {{0, 4, 4, 4},        {-1, 4, 4, 4},      {NAN, 4, 4, 4},
+                     {INFINITY, 4, 4, 4}, {1, 1, 4, 4},       {1, 4, 0, 4},
+                     {1, 4, 4, 0},        {1, 1 << 20, 4, 4}, {1, 60000, 60000, 60000}};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         err.msg[0] = 0;
         CHECKF(rv_grid_check(&bad[i], &err) != RV_OK, "grid %zu accepted", i);
@@ -177,7 +183,7 @@ static void test_interpolation(void)
     double V[16];
     for (int i = 0; i < 16; i++) V[i] = 0;
     for (int i = 0; i < 4; i++) V[3 * 4 + i] = 8; /* slice k = 3 */
-    rv_pose s = {0, 0, 2 * PI - PI / 4};         /* between k = 3 and k = 0 */
+    rv_pose s = {0, 0, 2 * PI - PI / 4};          /* between k = 3 and k = 0 */
     CHECK_NEAR(rv_grid_interp(&g, V, s), 4, 1e-12);
 }
 

@@ -83,7 +83,10 @@ static double brute_value(const double *Q, int n, int m)
     return NAN;
 }
 
-static double urand(rv_rng *r, double lo, double hi) { return lo + (hi - lo) * rv_rng_uniform(r); }
+static double urand(rv_rng *r, double lo, double hi)
+{
+    return lo + (hi - lo) * rv_rng_uniform(r);
+}
 
 /* ------------------------------------------------------ Markov games */
 
@@ -204,9 +207,11 @@ static void test_markov_known(void)
     long one = 1;
     double half = 0.5, full = 1;
     for (int a = 0; a < 2; a++)
-        for (int b = 0; b < 2; b++) CHECK(rv_markov_add(g, 0, a, b, a == b ? 1 : -1, 1, &one, &half, &err) == RV_OK);
+        for (int b = 0; b < 2; b++)
+            CHECK(rv_markov_add(g, 0, a, b, a == b ? 1 : -1, 1, &one, &half, &err) == RV_OK);
     for (int a = 0; a < 2; a++)
-        for (int b = 0; b < 2; b++) CHECK(rv_markov_add(g, 1, a, b, 1, 1, &one, &full, &err) == RV_OK);
+        for (int b = 0; b < 2; b++)
+            CHECK(rv_markov_add(g, 1, a, b, 1, 1, &one, &full, &err) == RV_OK);
     rv_train_opts o;
     rv_train_opts_init(&o);
     o.tolerance = 1e-13;
@@ -349,9 +354,9 @@ static void test_pose_brute(void)
         double *ref = malloc((size_t)n * sizeof(double));
         brute_pose(&grids[gi], gamma, ref);
         for (int variant = 0; variant < 6; variant++) {
-            rv_model *m = train(g, variant & 1 ? RV_SCHEME_VI : RV_SCHEME_PI,
-                                variant & 2 ? RV_SOLVER_GLPK : RV_SOLVER_FAST, 0, variant >= 4,
-                                1e-12);
+            rv_model *m =
+                train(g, variant & 1 ? RV_SCHEME_VI : RV_SCHEME_PI,
+                      variant & 2 ? RV_SOLVER_GLPK : RV_SOLVER_FAST, 0, variant >= 4, 1e-12);
             CHECK(m != NULL);
             if (!m) continue;
             const double *V = rv_model_values(m);
@@ -499,9 +504,8 @@ static int check_succ(void *ud, const rv_pose *s, const rv_pose *s2, int a, int 
     long cell = c->calls / 6;
     rv_pose want_s = rv_grid_centre(c->grid, cell);
     rv_pose want = c->kind == RV_TRANSITION_PAPER ? rv_transition_paper(want_s, c->A[a], c->B[b])
-                                                   : rv_transition(want_s, c->A[a], c->B[b]);
-    if (memcmp(s, &want_s, sizeof *s) || memcmp(s2, &want, sizeof *s2) ||
-        c->calls % 6 != a * 2 + b)
+                                                  : rv_transition(want_s, c->A[a], c->B[b]);
+    if (memcmp(s, &want_s, sizeof *s) || memcmp(s2, &want, sizeof *s2) || c->calls % 6 != a * 2 + b)
         c->bad++;
     c->calls++;
     *r = 0;
