@@ -77,7 +77,8 @@ int rv_posegame_estimate(const rv_posegame_def *d, size_t *bytes, rv_error *err)
     double b = ns * nab * (sizeof(double) + sizeof(rv_stencil)) /* rewards, stencils */
                + (double)d->grid.ntheta * nab * sizeof(double)  /* theta fractions */
                + vs * sizeof(double)                            /* the model's values */
-               + 4.0 * vs * 8 + ns * (d->a.n + d->b.n) * 8 + ns * sizeof(rv_mg_hint);
+               + 4.0 * vs * 8 + ns * (d->a.n + d->b.n) * 8 + ns * sizeof(rv_mg_hint) +
+               ns * (8 + 8 + 32); /* compiled policies: offsets, rewards, ~1 entry */
     *bytes = b >= (double)SIZE_MAX ? SIZE_MAX : (size_t)b;
     return RV_OK;
 }

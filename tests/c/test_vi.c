@@ -557,7 +557,7 @@ static void test_pose_errors(void)
     d = tiny_def((rv_grid){20, 2000, 2000, 360}, 0.9);
     CHECK(rv_posegame_new(&d, &err) == NULL);
     CHECK(err.code == RV_ENOMEM);
-    CHECK_STR_HAS(err.msg, "311.2 GB");
+    CHECK_STR_HAS(err.msg, "380.3 GB");
     d = tiny_def((rv_grid){20, 100, 100, 36}, 0.9);
     d.memory_limit = 1000000;
     CHECK(rv_posegame_new(&d, &err) == NULL);
