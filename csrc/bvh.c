@@ -680,37 +680,13 @@ int rv_clip_save(const rv_clip *c, const char *path, int decimals, rv_error *err
     size_t len;
     char *text = rv_clip_write(c, decimals, &len, err);
     if (!text) return err ? err->code : RV_ENOMEM;
-    size_t plen = strlen(path);
-    char *tmp = malloc(plen + 16);
-    if (!tmp) {
+    char *tmp;
+    FILE *fp = rv_atomic_begin(path, &tmp, err);
+    if (!fp) {
         free(text);
-        return rv_seterr(err, RV_ENOMEM, "out of memory");
+        return err ? err->code : RV_EIO;
     }
-    memcpy(tmp, path, plen);
-    memcpy(tmp + plen, ".tmp-XXXXXX", 12);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        int e = errno;
-        free(text), free(tmp);
-        return rv_seterr(err, RV_EIO, "%s: cannot create a temporary file: %s", path, strerror(e));
-    }
-    fchmod(fd, 0644); /* mkstemp makes 0600 files */
-    FILE *fp = fdopen(fd, "wb");
-    int ok = fp != NULL;
-    if (ok) ok = fwrite(text, 1, len, fp) == len;
-    if (fp) {
-        if (fflush(fp) != 0) ok = 0;
-        if (fclose(fp) != 0) ok = 0;
-    } else
-        close(fd);
-    int e = errno;
+    int ok = fwrite(text, 1, len, fp) == len;
     free(text);
-    if (ok && rename(tmp, path) != 0) ok = 0, e = errno;
-    if (!ok) {
-        unlink(tmp);
-        free(tmp);
-        return rv_seterr(err, RV_EIO, "%s: cannot write: %s", path, strerror(e));
-    }
-    free(tmp);
-    return RV_OK;
+    return rv_atomic_end(fp, tmp, path, ok, err);
 }

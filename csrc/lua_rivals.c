@@ -3,6 +3,7 @@
  * C module is rivals.core; lua/rivals/init.lua builds the public API on it.
  */
 #include "rvl.h"
+#include "rv_internal.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -90,6 +91,23 @@ const char *rvl_opt_string(lua_State *L, int idx, const char *key, const char *d
     return v;
 }
 
+/* core.write_file(path, text) -> true | nil, message: an atomic write
+ * (rv_atomic_begin / rv_atomic_end), for the Lua side's JSON and SVG. */
+static int l_write_file(lua_State *L)
+{
+    const char *path = luaL_checkstring(L, 1);
+    size_t len;
+    const char *text = luaL_checklstring(L, 2, &len);
+    rv_error err;
+    char *tmp;
+    FILE *f = rv_atomic_begin(path, &tmp, &err);
+    if (!f) return rvl_fail(L, &err);
+    int ok = fwrite(text, 1, len, f) == len;
+    if (rv_atomic_end(f, tmp, path, ok, &err)) return rvl_fail(L, &err);
+    lua_pushboolean(L, 1);
+    return 1;
+}
+
 /* See rvl.h.  Stack on entry: ..., module. */
 void rvl_new_class(lua_State *L, const char *name, const luaL_Reg *methods, lua_CFunction gc)
 {
@@ -117,6 +135,8 @@ int luaopen_rivals_core(lua_State *L)
     lua_newtable(L);
     lua_newtable(L);
     lua_setfield(L, -2, "classes");
+    lua_pushcfunction(L, l_write_file);
+    lua_setfield(L, -2, "write_file");
     lua_pushliteral(L, RV_VERSION);
     lua_setfield(L, -2, "version");
     rvl_open_solver(L);

@@ -204,32 +204,14 @@ int rv_model_save(const rv_model *m, const char *path, int with_rewards, rv_erro
     if (!path || !*path) return rv_seterr(err, RV_EINVAL, "no file name given");
     if (with_rewards && !m->game->R)
         return rv_seterr(err, RV_EINVAL, "model has no reward table to save");
-    size_t n = strlen(path);
-    char *tmp = malloc(n + 16);
-    if (!tmp) return rv_seterr(err, RV_ENOMEM, "out of memory");
-    memcpy(tmp, path, n);
-    memcpy(tmp + n, ".tmp-XXXXXX", 12);
-    int fd = mkstemp(tmp);
-    if (fd < 0) {
-        int e = errno;
-        free(tmp);
-        return rv_seterr(err, RV_EIO, "cannot write '%s': %s", path, strerror(e));
-    }
     zw w;
     memset(&w, 0, sizeof w);
-    w.f = fdopen(fd, "wb");
-    if (!w.f) {
-        close(fd);
-        unlink(tmp);
-        free(tmp);
-        return rv_seterr(err, RV_EIO, "cannot write '%s': %s", path, strerror(errno));
-    }
+    char *tmp;
+    if (!(w.f = rv_atomic_begin(path, &tmp, err))) return err ? err->code : RV_EIO;
     unsigned char hdr[HEADER_SIZE] = {0};
     if (fwrite(hdr, 1, HEADER_SIZE, w.f) != HEADER_SIZE) w.failed = 1;
     if (deflateInit(&w.z, 6) != Z_OK) {
-        fclose(w.f);
-        unlink(tmp);
-        free(tmp);
+        rv_atomic_end(w.f, tmp, path, 0, NULL);
         return rv_seterr(err, RV_ENOMEM, "cannot start zlib compression");
     }
     w.crc = w.ccrc = crc32(0L, Z_NULL, 0);
@@ -249,18 +231,8 @@ int rv_model_save(const rv_model *m, const char *path, int with_rewards, rv_erro
     put32(hdr + 36, (uint32_t)w.ccrc);
     put32(hdr + 44, (uint32_t)crc32(crc32(0L, Z_NULL, 0), hdr, 44));
     int ok = !w.failed && fseek(w.f, 0, SEEK_SET) == 0 &&
-             fwrite(hdr, 1, HEADER_SIZE, w.f) == HEADER_SIZE && fflush(w.f) == 0 &&
-             fsync(fileno(w.f)) == 0;
-    int e = errno;
-    if (fclose(w.f) != 0 && ok) ok = 0, e = errno;
-    if (ok && rename(tmp, path) != 0) ok = 0, e = errno;
-    if (!ok) {
-        unlink(tmp);
-        free(tmp);
-        return rv_seterr(err, RV_EIO, "cannot write '%s': %s", path, strerror(e ? e : EIO));
-    }
-    free(tmp);
-    return RV_OK;
+             fwrite(hdr, 1, HEADER_SIZE, w.f) == HEADER_SIZE;
+    return rv_atomic_end(w.f, tmp, path, ok, err);
 }
 
 /* ---------------------------------------------------------------- reading */

@@ -6,11 +6,8 @@
  */
 #include "rv_internal.h"
 
-#include <errno.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <zlib.h>
 
 static void be32(uint8_t *p, uint32_t v)
@@ -65,23 +62,11 @@ int rv_png_write(const char *path, int width, int height, int channels, const ui
         return rv_seterr(err, RV_ENOMEM, "png: zlib failed to compress (%d)", zr);
     }
 
-    size_t plen = strlen(path);
-    char *tmp = malloc(plen + 8);
-    if (!tmp) {
-        free(z);
-        return rv_seterr(err, RV_ENOMEM, "png: out of memory");
-    }
-    memcpy(tmp, path, plen);
-    memcpy(tmp + plen, ".XXXXXX", 8);
-    int fd = mkstemp(tmp);
-    if (fd >= 0) fchmod(fd, 0644); /* mkstemp makes it private */
-    FILE *f = fd >= 0 ? fdopen(fd, "wb") : NULL;
+    char *tmp;
+    FILE *f = rv_atomic_begin(path, &tmp, err);
     if (!f) {
-        int e = errno;
-        if (fd >= 0) close(fd), unlink(tmp);
         free(z);
-        free(tmp);
-        return rv_seterr(err, RV_EIO, "png: cannot write '%s': %s", path, strerror(e));
+        return err ? err->code : RV_EIO;
     }
     static const uint8_t sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     uint8_t ihdr[13];
@@ -93,14 +78,5 @@ int rv_png_write(const char *path, int width, int height, int channels, const ui
     int ok = fwrite(sig, 1, 8, f) == 8 && chunk(f, "IHDR", ihdr, 13) &&
              chunk(f, "IDAT", z, (uint32_t)zlen) && chunk(f, "IEND", NULL, 0);
     free(z);
-    int e = errno;
-    if (fclose(f) != 0 && ok) ok = 0, e = errno;
-    if (ok && rename(tmp, path) != 0) ok = 0, e = errno;
-    if (!ok) {
-        unlink(tmp);
-        free(tmp);
-        return rv_seterr(err, RV_EIO, "png: cannot write '%s': %s", path, strerror(e));
-    }
-    free(tmp);
-    return RV_OK;
+    return rv_atomic_end(f, tmp, path, ok, err);
 }

@@ -10,6 +10,7 @@
 
 #include <math.h>
 #include <stdint.h>
+#include <stdio.h>
 #include <stdlib.h>
 
 #define RV_PI 3.14159265358979323846
@@ -38,6 +39,18 @@ size_t rv_physical_memory(void);
 int rv_cores(void);
 /* "1.5 GB" style text for a byte count. */
 const char *rv_bytes_text(size_t bytes, char *buf, size_t len);
+
+/* ------------------------------------------------------- atomic writes */
+
+/* Every file the core writes goes to a temporary file beside path (mode
+ * 0644), which rv_atomic_end renames over path, so a reader never sees a
+ * half-written file.  begin returns the open file and sets *tmp (NULL and an
+ * RV_EIO / RV_ENOMEM error on failure). */
+FILE *rv_atomic_begin(const char *path, char **tmp, rv_error *err);
+/* Ends an atomic write: with ok, flushes, syncs, closes and renames; else (or
+ * if any step fails) closes and removes the temporary file.  Frees tmp.
+ * Returns RV_OK, or RV_EIO with "cannot write '<path>': <reason>". */
+int rv_atomic_end(FILE *f, char *tmp, const char *path, int ok, rv_error *err);
 
 /* ------------------------------------------------------------ thread pool */
 

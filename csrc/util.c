@@ -1,10 +1,14 @@
 /*
- * util.c - errors, the clock and machine facts shared by the core.
+ * util.c - errors, the clock, machine facts and atomic file writes shared
+ * by the core.
  */
 #include "rv_internal.h"
 
+#include <errno.h>
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
+#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -76,4 +80,51 @@ const char *rv_bytes_text(size_t bytes, char *buf, size_t len)
     else
         snprintf(buf, len, "%.1f %s", v, unit[u]);
     return buf;
+}
+
+FILE *rv_atomic_begin(const char *path, char **tmp, rv_error *err)
+{
+    *tmp = NULL;
+    if (!path || !*path) {
+        rv_seterr(err, RV_EINVAL, "no file name given");
+        return NULL;
+    }
+    size_t n = strlen(path);
+    char *t = malloc(n + 12);
+    if (!t) {
+        rv_seterr(err, RV_ENOMEM, "out of memory");
+        return NULL;
+    }
+    memcpy(t, path, n);
+    memcpy(t + n, ".tmp-XXXXXX", 12);
+    int fd = mkstemp(t);
+    FILE *f = NULL;
+    if (fd >= 0) {
+        fchmod(fd, 0644); /* mkstemp makes the file private */
+        if (!(f = fdopen(fd, "wb"))) {
+            int e = errno;
+            close(fd);
+            unlink(t);
+            errno = e;
+        }
+    }
+    if (!f) {
+        rv_seterr(err, RV_EIO, "cannot write '%s': %s", path, strerror(errno));
+        free(t);
+        return NULL;
+    }
+    *tmp = t;
+    return f;
+}
+
+int rv_atomic_end(FILE *f, char *tmp, const char *path, int ok, rv_error *err)
+{
+    int e = ok ? 0 : errno;
+    if (ok && (fflush(f) != 0 || fsync(fileno(f)) != 0)) ok = 0, e = errno;
+    if (fclose(f) != 0 && ok) ok = 0, e = errno;
+    if (ok && rename(tmp, path) != 0) ok = 0, e = errno;
+    if (!ok) unlink(tmp);
+    free(tmp);
+    if (ok) return RV_OK;
+    return rv_seterr(err, RV_EIO, "cannot write '%s': %s", path, strerror(e ? e : EIO));
 }

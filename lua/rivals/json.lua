@@ -126,25 +126,11 @@ function M.encode(v, opts)
    return concat(out)
 end
 
---- Writes text to path atomically (a temporary file next to it, renamed):
--- true, or nil and a message.
+--- Writes text to path atomically (a temporary file next to it, renamed, by
+-- the core's one atomic writer): true, or nil and a message.
 function M.write_text(path, text)
    if type(path) ~= "string" or path == "" then error("write: path must be a non-empty string", 2) end
-   local tmp = fmt("%s.tmp%d", path, math.random(1, 1e9))
-   local f, err = io.open(tmp, "wb")
-   if not f then return nil, fmt("cannot write '%s': %s", path, err) end
-   local ok, werr = f:write(text)
-   local cok, cerr = f:close()
-   if not ok or not cok then
-      os.remove(tmp)
-      return nil, fmt("cannot write '%s': %s", path, tostring(werr or cerr))
-   end
-   local rok, rerr = os.rename(tmp, path)
-   if not rok then
-      os.remove(tmp)
-      return nil, fmt("cannot write '%s': %s", path, rerr)
-   end
-   return true
+   return require("rivals.core").write_file(path, text)
 end
 
 --- Encodes v and writes it to path (atomically): true, or nil and a message.
