@@ -81,12 +81,19 @@ static int saddle_shortcut(const rv_vi_game *g, long s, const rv_vview *V, const
     return 1;
 }
 
+/* States [*lo, *hi) of block blk. */
+static void block_range(const rv_vi_game *g, long blk, long *lo, long *hi)
+{
+    *lo = blk * RV_BLOCK, *hi = *lo + RV_BLOCK;
+    if (*hi > g->nstates) *hi = g->nstates;
+}
+
 static void sweep_block(void *vctx, int worker, long blk)
 {
     vi_ctx *c = vctx;
     const rv_vi_game *g = c->g;
-    long lo = blk * RV_BLOCK, hi = lo + RV_BLOCK;
-    if (hi > g->nstates) hi = g->nstates;
+    long lo, hi;
+    block_range(g, blk, &lo, &hi);
     rv_vview view;
     if (c->gs)
         view.cur = c->dst, view.old = c->src, view.lo = (size_t)lo, view.hi = (size_t)hi;
@@ -176,8 +183,8 @@ static void policy_count(void *vctx, int worker, long blk)
     (void)worker;
     vi_ctx *c = vctx;
     const rv_vi_game *g = c->g;
-    long lo = blk * RV_BLOCK, hi = lo + RV_BLOCK;
-    if (hi > g->nstates) hi = g->nstates;
+    long lo, hi;
+    block_range(g, blk, &lo, &hi);
     size_t n = 0;
     for (long s = lo; s < hi; s++) {
         const double *x = c->strat + (size_t)s * (g->na + g->nb);
@@ -191,8 +198,8 @@ static void policy_fill(void *vctx, int worker, long blk)
     (void)worker;
     vi_ctx *c = vctx;
     const rv_vi_game *g = c->g;
-    long lo = blk * RV_BLOCK, hi = lo + RV_BLOCK;
-    if (hi > g->nstates) hi = g->nstates;
+    long lo, hi;
+    block_range(g, blk, &lo, &hi);
     size_t o = c->blockoff[blk];
     for (long s = lo; s < hi; s++) {
         const double *x = c->strat + (size_t)s * (g->na + g->nb), *y = x + g->na;
@@ -379,7 +386,6 @@ int rv_vi_train(const rv_vi_game *g, const rv_train_opts *opts, rv_vi_result *ou
 
     /* V: current iterate, TV: its Bellman image (strategies in c.strat). */
     double *V = buf[0], *TV = buf[1], *E = buf[2], *F = buf[3];
-    double t = rv_now();
 #define BELLMAN(src, dst, res)                                                                     \
     do {                                                                                           \
         double t1 = rv_now();                                                                      \
@@ -392,7 +398,6 @@ int rv_vi_train(const rv_vi_game *g, const rv_train_opts *opts, rv_vi_result *ou
         }                                                                                          \
     } while (0)
     double res;
-    (void)t;
     BELLMAN(V, TV, res);
     info->residual = res;
     int canceled = report(opts, info, t0);
@@ -412,28 +417,21 @@ int rv_vi_train(const rv_vi_game *g, const rv_train_opts *opts, rv_vi_result *ou
                 if (d <= 0.05 * res || d <= 0.1 * opts->tolerance) break;
             }
             info->eval_seconds += rv_now() - t1;
-            double *cand = src, *free1 = (src == E) ? F : E; /* E or F, whichever is free */
-            if (cand == TV) {
-                /* no evaluation sweep ran: a plain VI step */
-                double *tmp = V;
-                V = TV, TV = tmp;
-                BELLMAN(V, TV, res);
+            /* at least one evaluation sweep ran: the candidate is in E or F */
+            double *cand = src, *free1 = (src == E) ? F : E, rc2;
+            BELLMAN(cand, free1, rc2);
+            if (rc2 <= g->discount * res) {
+                double *oldV = V, *oldTV = TV;
+                V = cand, TV = free1, E = oldV, F = oldTV;
+                res = rc2;
             } else {
-                double rc2;
-                BELLMAN(cand, free1, rc2);
-                if (rc2 <= g->discount * res) {
-                    double *oldV = V, *oldTV = TV;
-                    V = cand, TV = free1, E = oldV, F = oldTV;
-                    res = rc2;
-                } else {
-                    /* safeguard: the step did not contract; take the VI step from V */
-                    info->fallbacks++;
-                    double *oldV = V;
-                    V = TV;
-                    TV = oldV;
-                    E = cand, F = free1;
-                    BELLMAN(V, TV, res);
-                }
+                /* safeguard: the step did not contract; take the VI step from V */
+                info->fallbacks++;
+                double *oldV = V;
+                V = TV;
+                TV = oldV;
+                E = cand, F = free1;
+                BELLMAN(V, TV, res);
             }
         }
         info->residual = res;
