@@ -86,17 +86,8 @@ int rv_model_strategy(const rv_model *m, rv_pose s, rv_reward_fn fn, void *ud, r
             if (fn) {
                 rv_error e;
                 e.code = 0, e.msg[0] = 0;
-                int rc = fn(ud, &s, &s2, a, b, &r, &e);
-                if (rc != RV_OK) return rv_seterr(err, rc, "%s", e.msg);
-                if (!isfinite(r)) {
-                    char an[160], bn[160];
-                    return rv_seterr(
-                        err, RV_ECALLBACK,
-                        "reward returned %s at state (x=%.6g, y=%.6g, theta=%.6g), actions %s/%s",
-                        isnan(r) ? "nan" : (r > 0 ? "inf" : "-inf"), s.x, s.y, s.th,
-                        rv_posegame_action_name(g, 0, a, an, sizeof an),
-                        rv_posegame_action_name(g, 1, b, bn, sizeof bn));
-                }
+                int rc = rv_reward_check(g, fn(ud, &s, &s2, a, b, &r, &e), e.msg, r, s, a, b, err);
+                if (rc != RV_OK) return rc;
             } else if (g->def.builtin != RV_REWARD_NONE)
                 r = rv_reward_builtin(g->def.builtin, g->def.builtin_param, s, s2);
             else {

@@ -241,14 +241,20 @@ static void centres(const rv_grid *G, double *xs, double *ys)
     for (int j = 0; j < G->ny; j++) ys[j] = -G->radius + ((double)j + 0.5) * hy;
 }
 
-static int reward_error(rv_posegame *g, rv_error *err, int rc, const char *what, rv_pose s, int a,
-                        int b)
+int rv_reward_check(const rv_posegame *g, int rc, const char *why, double r, rv_pose s, int a,
+                    int b, rv_error *err)
 {
-    char an[160], bn[160];
-    g->compiled = 0;
-    return rv_seterr(err, rc, "reward %s at state (x=%.6g, y=%.6g, theta=%.6g), actions %s/%s",
-                     what, s.x, s.y, s.th, rv_posegame_action_name(g, 0, a, an, sizeof an),
-                     rv_posegame_action_name(g, 1, b, bn, sizeof bn));
+    if (rc == RV_OK && isfinite(r)) return RV_OK;
+    char an[160], bn[160], what[sizeof err->msg];
+    if (rc != RV_OK)
+        snprintf(what, sizeof what, "failed");
+    else
+        snprintf(what, sizeof what, "returned %s", isnan(r) ? "nan" : (r > 0 ? "inf" : "-inf"));
+    return rv_seterr(err, rc != RV_OK ? rc : RV_ECALLBACK,
+                     "reward %s at state (x=%.6g, y=%.6g, theta=%.6g), actions %s/%s%s%s", what,
+                     s.x, s.y, s.th, rv_posegame_action_name(g, 0, a, an, sizeof an),
+                     rv_posegame_action_name(g, 1, b, bn, sizeof bn), rc != RV_OK ? ": " : "",
+                     rc != RV_OK ? why : "");
 }
 
 int rv_posegame_compile(rv_posegame *g, rv_reward_fn fn, void *ud, rv_error *err)
@@ -277,29 +283,13 @@ int rv_posegame_compile(rv_posegame *g, rv_reward_fn fn, void *ud, rv_error *err
                 for (int a = 0; a < na && rc == RV_OK; a++)
                     for (int b = 0; b < nb; b++, R++) {
                         rv_pose s2 = slice_next(w, s.x, s.y, a, b);
-                        double r;
-                        if (fn) {
-                            rv_error e;
-                            e.code = 0, e.msg[0] = 0;
-                            int frc = fn(ud, &s, &s2, a, b, &r, &e);
-                            if (frc != RV_OK) {
-                                char an[160], bn[160];
-                                g->compiled = 0;
-                                rc = rv_seterr(
-                                    err, frc,
-                                    "reward failed at state (x=%.6g, y=%.6g, "
-                                    "theta=%.6g), actions %s/%s: %s",
-                                    s.x, s.y, s.th, rv_posegame_action_name(g, 0, a, an, sizeof an),
-                                    rv_posegame_action_name(g, 1, b, bn, sizeof bn), e.msg);
-                                break;
-                            }
-                        } else
-                            r = rv_reward_builtin(g->def.builtin, g->def.builtin_param, s, s2);
-                        if (!isfinite(r)) {
-                            rc = reward_error(g, err, RV_ECALLBACK,
-                                              isnan(r) ? "returned nan"
-                                                       : (r > 0 ? "returned inf" : "returned -inf"),
-                                              s, a, b);
+                        double r = 0;
+                        rv_error e;
+                        e.code = 0, e.msg[0] = 0;
+                        int frc = fn ? fn(ud, &s, &s2, a, b, &r, &e) : RV_OK;
+                        if (!fn) r = rv_reward_builtin(g->def.builtin, g->def.builtin_param, s, s2);
+                        if ((rc = rv_reward_check(g, frc, e.msg, r, s, a, b, err)) != RV_OK) {
+                            g->compiled = 0;
                             break;
                         }
                         *R = r;

@@ -48,6 +48,10 @@ void rv_posegame_release(rv_posegame *g);
 rv_pose rv_posegame_next(const rv_posegame *g, rv_pose s, int a, int b);
 /* Builtin reward of A at s -> s2. */
 double rv_reward_builtin(rv_builtin_reward kind, double param, rv_pose s, rv_pose s2);
+/* RV_OK if a reward callback returned rc = RV_OK and a finite r; else an
+ * error naming the state and both actions (and why, the callback's message). */
+int rv_reward_check(const rv_posegame *g, int rc, const char *why, double r, rv_pose s, int a,
+                    int b, rv_error *err);
 /* Sets V's theta ghost slice from slice 0. */
 void rv_posegame_sync(const rv_posegame *g, double *V);
 /* Describes action a of set A (side 0) or B (side 1): "JOY.left". */
